@@ -1,0 +1,22 @@
+"""pnd: Deep Multiphysics — particles and neurons in one graph, one scheduler.
+
+``import pnd`` is cheap: it compiles nothing and imports neither torch nor
+pyvista; kernels compile on first use.
+"""
+from pnd.box import Box
+from pnd.edges import Dense, Drive, EdgeKind, Hooke, Tether
+from pnd.errors import GraphError, PlanError, PndError, RunError, StabilityError
+from pnd.field import Field
+from pnd.graph import EdgeSet, Graph
+from pnd.nodes import Dual, Fluid, Neuron, NodeKind, NodeRef, NodeSet, Solid, Wall
+from pnd.solver.simulation import Simulation
+
+PeriodicBox = Box
+
+__version__ = "0.1.0"
+__all__ = [
+    "Box", "PeriodicBox", "Graph", "EdgeSet", "Simulation", "Field",
+    "NodeKind", "NodeSet", "NodeRef", "Fluid", "Solid", "Wall", "Dual", "Neuron",
+    "EdgeKind", "Hooke", "Tether", "Drive", "Dense",
+    "PndError", "GraphError", "PlanError", "StabilityError", "RunError",
+]

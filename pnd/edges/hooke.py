@@ -1,0 +1,93 @@
+"""Hookean bonds of the lattice spring model (paper Eq. 3)."""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from pnd.edges.base import EdgeKind, positive
+from pnd.errors import GraphError
+
+
+@numba.njit(inline="always")
+def _hooke_pair(i, j, e, d, r, src, dst, ef, p, acc):
+    if r > 0.0:
+        s = -ef[1][e] * (r - ef[0][e]) / r
+        f = acc[0]
+        for c in range(len(d)):
+            f[i, c] += s * d[c]
+
+
+@numba.njit(inline="always")
+def _hooke_energy(i, j, e, d, r, src, dst, ef, p, acc):
+    # each bond is visited from both ends: half of U = k (r - r0)^2 / 2 each
+    acc[0][i] += 0.25 * ef[1][e] * (r - ef[0][e]) ** 2
+
+
+class Hooke(EdgeKind):
+    """Linear spring on a static bond, ``F = -k (r - r0) r̂`` (paper Eq. 3).
+
+    Parameters
+    ----------
+    k : float or array
+        Spring constant (N/m); one value, or one per bond.
+    r0 : float, array or None
+        Rest length (m); ``None`` takes each bond's initial length.
+
+    Potential energy ``U = k (r - r0)^2 / 2`` per bond (LAMMPS ``bond_style
+    harmonic`` writes ``K (r - r0)^2``, so ``K = k/2``).
+    """
+
+    name = "hooke"
+    connectivity = "bonds"
+    src_reads = ()
+    dst_reads = ()
+    writes = ("f",)
+    pair = _hooke_pair
+    energy_pair = _hooke_energy
+
+    def __init__(self, k, r0=None):
+        self.k = self._per_bond("k", k, "N/m", allow_zero=False)
+        self.r0 = None if r0 is None else self._per_bond("r0", r0, "m", allow_zero=True)
+
+    @staticmethod
+    def _per_bond(name, value, unit, allow_zero):
+        a = np.asarray(value, dtype=np.float64)
+        if a.ndim == 0:
+            positive("Hooke", name, float(a), unit, allow_zero=allow_zero)
+            return float(a)
+        bad = ~np.isfinite(a) | (a < 0) | ((a == 0) & (not allow_zero))
+        if np.any(bad):
+            raise GraphError(f"Hooke: parameter {name} ({unit}) must be finite and {'>= 0' if allow_zero else '> 0'}; bond {int(np.flatnonzero(bad)[0])} is {a[bad][0]!r}")
+        return a.reshape(-1)
+
+    def check(self, src, dst, graph):
+        for name in ("x", "f"):
+            for ref in (src, dst):
+                if name not in ref.set.fields:
+                    raise GraphError(f"Hooke: node set {ref.label!r} ({ref.set.kind.name}) has no {name!r}; bonds join particles")
+
+    def attach(self, edgeset):
+        nb = edgeset.pairs.shape[0]
+        for name in ("k", "r0"):
+            v = getattr(self, name)
+            if isinstance(v, np.ndarray) and v.size != nb:
+                raise GraphError(f"Hooke on {edgeset.key}: {name} has {v.size} values for {nb} bonds")
+        if self.r0 is None:
+            g = edgeset.src.set.dim
+            xs = edgeset.src.set.fields["x"][edgeset.pairs[:, 0]]
+            xd = edgeset.dst.set.fields["x"][edgeset.pairs[:, 1]]
+            self._r0_bonds = np.linalg.norm(xd - xs, axis=1) if g else np.zeros(nb)
+        else:
+            self._r0_bonds = np.broadcast_to(self.r0, (nb,)).astype(np.float64)
+        self._k_bonds = np.broadcast_to(self.k, (nb,)).astype(np.float64)
+
+    def bond_arrays(self, edgeset):
+        """Per-bond arrays ``(r0 (m), k (N/m))`` in the order of ``pairs``."""
+        return (self._r0_bonds, self._k_bonds)
+
+    def param_dict(self):
+        k = self.k if np.ndim(self.k) == 0 else float(np.mean(self.k))
+        d = {"k": k}
+        if self.r0 is not None and np.ndim(self.r0) == 0:
+            d["r0"] = self.r0
+        return d

@@ -1,0 +1,64 @@
+"""A spring tying each particle to its initial position (paper: k')."""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from pnd.edges.base import EdgeKind, positive
+from pnd.field import Field
+from pnd.solver.geometry import min_image
+
+ANCHOR = Field("x0", ("dim",), role="param", unit="m", doc="tether anchor (the position when the tether was connected)")
+
+
+@numba.njit(inline="always")
+def _tether_node(i, e, dst, ef, p, acc, L, per):
+    x, x0 = dst[0], dst[1]
+    f = acc[0]
+    for c in range(x.shape[1]):
+        f[i, c] -= p[0] * min_image(x[i, c] - x0[i, c], L[c], per[c])
+
+
+@numba.njit(inline="always")
+def _tether_energy(i, e, dst, ef, p, acc, L, per):
+    x, x0 = dst[0], dst[1]
+    s = 0.0
+    for c in range(x.shape[1]):
+        d = min_image(x[i, c] - x0[i, c], L[c], per[c])
+        s += d * d
+    acc[0][i] += 0.5 * p[0] * s
+
+
+class Tether(EdgeKind):
+    """``F = -k (x - x0)`` towards the anchor ``x0`` (m), set to the position at connect time.
+
+    Parameters
+    ----------
+    k : float
+        Tether stiffness (N/m); the paper's k' = 5e-4 N/m.
+    """
+
+    name = "tether"
+    connectivity = "self"
+    dst_reads = ("x", "x0")
+    writes = ("f",)
+    dst_new = (ANCHOR,)
+    node = _tether_node
+    energy_node = _tether_energy
+
+    def __init__(self, k):
+        self.k = positive("Tether", "k", k, "N/m")
+
+    def attach(self, edgeset):
+        ns = edgeset.dst.set
+        idx = edgeset.dst.index
+        if idx is None:
+            ns.fields["x0"][...] = ns.fields["x"]
+        else:
+            ns.fields["x0"][idx] = ns.fields["x"][idx]
+
+    def params(self):
+        return (self.k,)
+
+    def param_dict(self):
+        return {"k": self.k}

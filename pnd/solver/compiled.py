@@ -1,0 +1,119 @@
+"""An edge set bound to its loop, its connectivity and its arrays: ready to call every tick."""
+from __future__ import annotations
+
+import numpy as np
+
+from pnd.solver.loops import csr_from_pairs, csr_loop, node_loop
+
+
+class Direction:
+    """One destination-major pass of an edge set: ``dst`` receives from ``src``."""
+
+    def __init__(self, es, src, dst, rc2, ef, offsets=None, indices=None, nlist=None):
+        self.es, self.src, self.dst = es, src, dst
+        self.rc2 = rc2
+        self.ef = ef
+        self.offsets, self.indices, self.nlist = offsets, indices, nlist
+
+    def csr(self):
+        if self.nlist is not None:
+            return self.nlist.offsets, self.nlist.indices
+        return self.offsets, self.indices
+
+
+class CompiledEdge:
+    """The callables of one physics edge set (force pass and, on request, energy pass)."""
+
+    def __init__(self, es, graph, parallel, nlists, skin):
+        self.es = es
+        law = es.law
+        self.dim = graph.dim
+        self.L = graph.box.length.copy()
+        self.per = graph.box.periodic_mask
+        self.p = tuple(float(v) for v in law.params())
+        self.directions: list[Direction] = []
+        s, d = es.src.set, es.dst.set
+        same = s is d
+        conn = law.connectivity
+        if conn == "bonds":
+            pairs = es.pairs
+            arrays = tuple(np.ascontiguousarray(a, dtype=np.float64) for a in law.bond_arrays(es))
+            bid = np.arange(pairs.shape[0])
+            if same:
+                self._add_bonds(s, d, np.concatenate([pairs[:, 0], pairs[:, 1]]),
+                                np.concatenate([pairs[:, 1], pairs[:, 0]]), np.concatenate([bid, bid]), arrays)
+            else:
+                self._add_bonds(s, d, pairs[:, 0], pairs[:, 1], bid, arrays)
+                if law.symmetric:
+                    self._add_bonds(d, s, pairs[:, 1], pairs[:, 0], bid, arrays)
+        elif conn == "radius":
+            rc = float(law.cutoff)
+            ends = [(s, d)] + ([(d, s)] if (law.symmetric and not same) else [])
+            for a, b in ends:
+                key = (a.name, b.name, rc)
+                if key not in nlists:
+                    from pnd.solver.neighbours import NeighbourList
+
+                    nlists[key] = NeighbourList(rc, skin * rc, same=a is b, parallel=parallel(b.n))
+                self.directions.append(Direction(es, a, b, rc * rc, (), nlist=nlists[key]))
+        elif conn == "self":
+            self.idx = np.arange(d.n, dtype=np.int64) if es.dst.index is None else es.dst.index
+            self.ef = tuple(np.ascontiguousarray(a, dtype=np.float64) for a in law.node_arrays(es))
+        self.parallel = parallel(d.n)
+        self.conn = conn
+        self._bind()
+
+    def _add_bonds(self, s, d, src_idx, dst_idx, bid, arrays):
+        off, ind, order = csr_from_pairs(np.asarray(src_idx, np.int64), np.asarray(dst_idx, np.int64), d.n)
+        ef = tuple(a[bid[order]] for a in arrays)
+        self.directions.append(Direction(self.es, s, d, np.inf, ef, offsets=off, indices=ind))
+
+    def _bind(self):
+        law = self.es.law
+        self.calls = []
+        if self.conn == "self":
+            ns = self.es.dst.set
+            dst = tuple(ns.fields[f] for f in law.dst_reads)
+            acc = tuple(ns.fields[f] for f in tuple(law.writes) + tuple(law.sets))
+            loop = node_loop(law.node, self.parallel)
+            idx, L, per, ef, p = self.idx, self.L, self.per, self.ef, self.p
+            self.calls.append(lambda: loop(idx, L, per, dst, ef, p, acc))
+            return
+        for dr in self.directions:
+            self.calls.append(self._bind_direction(dr, law.pair, tuple(law.writes) + tuple(law.sets)))
+
+    def _bind_direction(self, dr, fn, acc_names, acc=None):
+        law = self.es.law
+        s, d = dr.src, dr.dst
+        loop = csr_loop(fn, self.dim, self.parallel, bool(law.include_self and s is d))
+        xs, xd = s.fields["x"], d.fields["x"]
+        src = tuple(s.fields[f] for f in law.src_reads)
+        dst = tuple(d.fields[f] for f in law.dst_reads)
+        if acc is None:
+            acc = tuple(d.fields[f] for f in acc_names)
+        L, per, rc2, ef, p = self.L, self.per, dr.rc2, dr.ef, self.p
+        if dr.nlist is not None:
+            nl = dr.nlist
+            return lambda: loop(xd, xs, L, per, nl.offsets, nl.indices, rc2, src, dst, ef, p, acc)
+        off, ind = dr.offsets, dr.indices
+        return lambda: loop(xd, xs, L, per, off, ind, rc2, src, dst, ef, p, acc)
+
+    def energy(self) -> float:
+        """Potential energy (J) of this edge set, or NaN if the kind defines none."""
+        law = self.es.law
+        if self.conn == "self":
+            if law.energy_node is None:
+                return float("nan")
+            ns = self.es.dst.set
+            e = np.zeros(ns.n)
+            dst = tuple(ns.fields[f] for f in law.dst_reads)
+            node_loop(law.energy_node, False)(self.idx, self.L, self.per, dst, self.ef, self.p, (e,))
+            return float(e.sum())
+        if law.energy_pair is None:
+            return float("nan")
+        total = 0.0
+        for dr in self.directions:
+            e = np.zeros(dr.dst.n)
+            self._bind_direction(dr, law.energy_pair, (), acc=(e,))()
+            total += e.sum()
+        return float(total)

@@ -1,0 +1,81 @@
+"""Updaters: velocity Verlet for particles, half-step rates for first-order fields.
+
+One tick of the default updater, for a kind that ``moves``::
+
+    stage 1:  v += dt/2 * f/m ;  x += dt * v ;  q += dt/2 * dq   (every (q, dq) in kind.rates)
+    (zero accumulators, run every edge kernel: new f, dq)
+    stage 2:  v += dt/2 * f/m ;  q += dt/2 * dq
+
+This is velocity Verlet (second order, symplectic for position-only forces)
+and, for the rates, the scheme of LAMMPS' ``fix sph`` (explicit trapezoid).
+"""
+from __future__ import annotations
+
+import functools
+
+import numba
+
+
+@functools.cache
+def _kernels(parallel: bool):
+    @numba.njit(parallel=parallel, nogil=True)
+    def kick_drift(x, v, f, m, dt):
+        n, dim = x.shape
+        for i in numba.prange(n):
+            a = 0.5 * dt / m[i]
+            for k in range(dim):
+                v[i, k] += a * f[i, k]
+                x[i, k] += dt * v[i, k]
+
+    @numba.njit(parallel=parallel, nogil=True)
+    def kick(v, f, m, dt):
+        n, dim = v.shape
+        for i in numba.prange(n):
+            a = 0.5 * dt / m[i]
+            for k in range(dim):
+                v[i, k] += a * f[i, k]
+
+    @numba.njit(parallel=parallel, nogil=True)
+    def half_rate(q, dq, dt):
+        for i in numba.prange(q.shape[0]):
+            q[i] += 0.5 * dt * dq[i]
+
+    return kick_drift, kick, half_rate
+
+
+class DefaultUpdater:
+    """Advances one node set by the scheme above; a kind may return its own updater."""
+
+    def __init__(self, nodeset, parallel: bool = False):
+        self.ns = nodeset
+        self.kick_drift, self.kick, self.half_rate = _kernels(parallel)
+        kind = nodeset.kind
+        self.moves = kind.moves and nodeset.n > 0
+        self.rates = [(q, dq) for q, dq in kind.rates if q in nodeset.fields and dq in nodeset.fields]
+
+    @property
+    def active(self) -> bool:
+        return self.moves or bool(self.rates)
+
+    def bind(self, dt: float):
+        """Pre-bound callables ``(stage1, stage2)`` for time step ``dt`` (s)."""
+        f = self.ns.fields
+        calls1, calls2 = [], []
+        if self.moves:
+            x, v, frc, m = f["x"], f["v"], f["f"], f["m"]
+            kd, k = self.kick_drift, self.kick
+            calls1.append(lambda: kd(x, v, frc, m, dt))
+            calls2.append(lambda: k(v, frc, m, dt))
+        for q, dq in self.rates:
+            a, b, hr = f[q], f[dq], self.half_rate
+            calls1.append(lambda a=a, b=b: hr(a, b, dt))
+            calls2.append(lambda a=a, b=b: hr(a, b, dt))
+        return calls1, calls2
+
+    def describe(self, stage: int) -> list[str]:
+        out = []
+        if self.moves:
+            out.append("v += dt/2 f/m; x += dt v" if stage == 1 else "v += dt/2 f/m")
+        for q, dq in self.rates:
+            out.append(f"{q} += dt/2 {dq}")
+        return out

@@ -1,0 +1,488 @@
+"""Radius neighbour search with cell lists (numba), as a destination-major CSR list.
+
+Pair loops in pnd gather: for each destination ``i`` they loop over the source
+neighbours ``j`` listed in ``indices[offsets[i]:offsets[i + 1]]``.  All
+positions, cutoffs and skins are in metres; all distances are minimum-image
+distances (:mod:`pnd.solver.geometry`).
+
+How a build works (:func:`build_csr`):
+
+1. A cell grid is laid over each axis with cell size ``>=`` the search radius.
+   Periodic axes are cut into ``floor(L / r)`` cells covering the box, and
+   coordinates are wrapped into the box for binning (stored positions may be
+   unwrapped).  Non-periodic axes cover the actual extent of both particle
+   sets (not the box), so particles that left the box are still found.
+2. Source particles are binned by a counting sort (cell ids -> ``cell_start``
+   and a cell-ordered copy of their coordinates).
+3. Two passes over destinations, count then fill, each visiting the (deduped)
+   3**dim stencil of neighbouring cells; the fill writes into a preallocated
+   ``indices`` array and sorts every row by ``j`` so the result does not depend
+   on the binning.  ``parallel=True`` runs both passes with ``numba.prange``
+   over destinations; serial and parallel builds are identical.
+
+Everything is compiled lazily on first call (``cache=False``).
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from pnd.solver.geometry import min_image, wrap
+
+__all__ = ["build_csr", "NeighbourList"]
+
+# Cells are made this much larger than the search radius so that a rounding
+# error in binning can never put two particles closer than the radius more
+# than one cell apart.
+_CELL_PAD = 1.0 + 1e-9
+
+
+# --------------------------------------------------------------------------- #
+# kernels
+# --------------------------------------------------------------------------- #
+@numba.njit(cache=False)
+def _cell_coords(x, origin, cell, ncell, periodic, lo, length):
+    """Integer cell coordinates (n, 3) of positions ``x`` (n, dim), padded with 0."""
+    n, dim = x.shape
+    out = np.zeros((n, 3), dtype=np.int64)
+    for i in range(n):
+        for d in range(dim):
+            xd = wrap(x[i, d], lo[d], length[d], periodic[d])
+            c = np.int64(np.floor((xd - origin[d]) / cell[d]))
+            if c < 0:
+                c = 0
+            elif c >= ncell[d]:
+                c = ncell[d] - 1
+            out[i, d] = c
+    return out
+
+
+@numba.njit(cache=False)
+def _bin_sources(x, coords, ncell, lo, length, periodic):
+    """Counting sort of sources by cell.
+
+    Returns ``cell_start`` (ncells + 1), ``order`` (sorted position -> source
+    index, ascending within a cell) and ``xs`` (n, 3) coordinates in that
+    order, wrapped into the box on periodic axes, padded with zeros beyond ``dim``.
+    """
+    n, dim = x.shape
+    n1 = ncell[1]
+    n2 = ncell[2]
+    ncells = ncell[0] * n1 * n2
+    cid = np.empty(n, dtype=np.int64)
+    cell_start = np.zeros(ncells + 1, dtype=np.int64)
+    for j in range(n):
+        c = (coords[j, 0] * n1 + coords[j, 1]) * n2 + coords[j, 2]
+        cid[j] = c
+        cell_start[c + 1] += 1
+    for c in range(ncells):
+        cell_start[c + 1] += cell_start[c]
+    fill = cell_start[:-1].copy()
+    order = np.empty(n, dtype=np.int64)
+    xs = np.zeros((n, 3), dtype=np.float64)
+    for j in range(n):
+        k = fill[cid[j]]
+        fill[cid[j]] = k + 1
+        order[k] = j
+        for d in range(dim):
+            xs[k, d] = wrap(x[j, d], lo[d], length[d], periodic[d])
+    return cell_start, order, xs
+
+
+@numba.njit(cache=False)
+def _cell_order(coords, ncell):
+    """Indices of the particles with cell coordinates ``coords`` sorted by cell (stable)."""
+    n = coords.shape[0]
+    n1 = ncell[1]
+    n2 = ncell[2]
+    ncells = ncell[0] * n1 * n2
+    cid = np.empty(n, dtype=np.int64)
+    start = np.zeros(ncells + 1, dtype=np.int64)
+    for j in range(n):
+        c = (coords[j, 0] * n1 + coords[j, 1]) * n2 + coords[j, 2]
+        cid[j] = c
+        start[c + 1] += 1
+    for c in range(ncells):
+        start[c + 1] += start[c]
+    order = np.empty(n, dtype=np.int64)
+    for j in range(n):
+        order[start[cid[j]]] = j
+        start[cid[j]] += 1
+    return order
+
+
+@numba.njit(inline="always", cache=False)
+def _fold(d, length, half, periodic):
+    """Minimum image of a separation ``d`` (m) of two wrapped coordinates (``|d| <= L``).
+
+    Same convention as :func:`pnd.solver.geometry.min_image` (``[-L/2, L/2)``)
+    without its floor and division, which dominate the pair test otherwise.
+    """
+    if periodic:
+        if d >= half:
+            d -= length
+        elif d < -half:
+            d += length
+    return d
+
+
+@numba.njit(inline="always", cache=False)
+def _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
+               lo3, periodic3, length3, r2, same, out, base, write):
+    """Count (and, if ``write``, store from ``out[base]``) the neighbours of dst ``i``."""
+    dim = x_dst.shape[1]
+    n0 = ncell[0]
+    n1 = ncell[1]
+    n2 = ncell[2]
+    L0 = length3[0]
+    L1 = length3[1]
+    L2 = length3[2]
+    h0 = 0.5 * L0
+    h1 = 0.5 * L1
+    h2 = 0.5 * L2
+    q0 = periodic3[0]
+    q1 = periodic3[1]
+    q2 = periodic3[2]
+    p0 = wrap(x_dst[i, 0], lo3[0], L0, q0)
+    p1 = wrap(x_dst[i, 1], lo3[1], L1, q1) if dim > 1 else 0.0
+    p2 = wrap(x_dst[i, 2], lo3[2], L2, q2) if dim > 2 else 0.0
+    # Along the last axis the stencil cells are contiguous in the cell order:
+    # scan them as at most two runs of cells [s1, e1] and [s2, e2] (second one
+    # empty unless the stencil wraps round a periodic axis).
+    c2 = dcoords[i, 2]
+    s2 = 0
+    e2 = -1
+    if noff[2] == 1:
+        s1 = c2
+        e1 = c2
+    elif noff[2] == 2:  # periodic axis with 2 cells: both, once
+        s1 = 0
+        e1 = n2 - 1
+    else:
+        s1 = c2 - 1
+        e1 = c2 + 1
+        if s1 < 0:
+            s1 = 0
+            if q2:
+                s2 = n2 - 1
+                e2 = n2 - 1
+        if e1 >= n2:
+            e1 = n2 - 1
+            if q2:
+                s2 = 0
+                e2 = 0
+    cnt = 0
+    for a in range(noff[0]):
+        c0 = dcoords[i, 0] + offs[0, a]
+        if c0 < 0:
+            if not q0:
+                continue
+            c0 += n0
+        elif c0 >= n0:
+            if not q0:
+                continue
+            c0 -= n0
+        for b in range(noff[1]):
+            c1 = dcoords[i, 1] + offs[1, b]
+            if c1 < 0:
+                if not q1:
+                    continue
+                c1 += n1
+            elif c1 >= n1:
+                if not q1:
+                    continue
+                c1 -= n1
+            row = (c0 * n1 + c1) * n2
+            for r in range(2):
+                if r == 0:
+                    k0 = cell_start[row + s1]
+                    k1 = cell_start[row + e1 + 1]
+                else:
+                    k0 = cell_start[row + s2]
+                    k1 = cell_start[row + e2 + 1]
+                for k in range(k0, k1):
+                    d0 = _fold(p0 - xs[k, 0], L0, h0, q0)
+                    d1 = _fold(p1 - xs[k, 1], L1, h1, q1)
+                    d2 = _fold(p2 - xs[k, 2], L2, h2, q2)
+                    rr = d0 * d0 + d1 * d1 + d2 * d2
+                    if rr < r2:
+                        j = order[k]
+                        if same and j == i:
+                            continue
+                        if write:
+                            out[base + cnt] = j
+                        cnt += 1
+    return cnt
+
+
+# Destinations are visited in cell order (``dorder``) so that neighbouring
+# destinations reuse the same source cells from cache; each row still goes to
+# its own slot, so the result does not depend on the visiting order.
+def _count_impl(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
+                lo3, periodic3, length3, r2, same):
+    n = x_dst.shape[0]
+    counts = np.zeros(n, dtype=np.int64)
+    dummy = np.empty(0, dtype=np.int64)
+    for t in numba.prange(n):
+        i = dorder[t]
+        counts[i] = _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
+                               lo3, periodic3, length3, r2, same, dummy, 0, False)
+    return counts
+
+
+def _fill_impl(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
+               lo3, periodic3, length3, r2, same, offsets, indices):
+    n = x_dst.shape[0]
+    for t in numba.prange(n):
+        i = dorder[t]
+        s = offsets[i]
+        _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
+                   lo3, periodic3, length3, r2, same, indices, s, True)
+        e = offsets[i + 1]
+        if e - s > 32:
+            indices[s:e].sort()
+        else:  # insertion sort: rows are short
+            for a in range(s + 1, e):
+                v = indices[a]
+                b = a - 1
+                while b >= s and indices[b] > v:
+                    indices[b + 1] = indices[b]
+                    b -= 1
+                indices[b + 1] = v
+
+
+# One Python body, two compilations: prange is a plain range in the serial one.
+_count_serial = numba.njit(cache=False)(_count_impl)
+_count_parallel = numba.njit(parallel=True, cache=False)(_count_impl)
+_fill_serial = numba.njit(cache=False)(_fill_impl)
+_fill_parallel = numba.njit(parallel=True, cache=False)(_fill_impl)
+
+
+@numba.njit(cache=False)
+def _max_disp2(x, x0, length, periodic):
+    """Max over particles of the squared minimum-image displacement ``x - x0`` (m^2)."""
+    n, dim = x.shape
+    best = 0.0
+    for i in range(n):
+        s = 0.0
+        for d in range(dim):
+            dd = min_image(x[i, d] - x0[i, d], length[d], periodic[d])
+            s += dd * dd
+        if s > best:
+            best = s
+    return best
+
+
+# --------------------------------------------------------------------------- #
+# Python drivers (no loops over particles here, only over the <= 3 axes)
+# --------------------------------------------------------------------------- #
+def _as_positions(x, dim, name):
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    if x.ndim == 1 and dim == 1:
+        x = x.reshape(-1, 1)
+    if x.ndim != 2 or x.shape[1] != dim:
+        raise ValueError(f"{name}: expected shape (n, {dim}), got {x.shape}")
+    return x
+
+
+def _grid(x_dst, x_src, lo, length, periodic, r, n_total):
+    """Per-axis cell grid (origin, cell size, cell count), padded to 3 axes."""
+    dim = lo.size
+    origin = np.zeros(3)
+    cell = np.ones(3)
+    ncell = np.ones(3, dtype=np.int64)
+    extent = np.zeros(3)
+    for d in range(dim):
+        if periodic[d]:
+            origin[d] = lo[d]
+            extent[d] = length[d]
+        else:
+            vmin = min(x_dst[:, d].min(), x_src[:, d].min())
+            vmax = max(x_dst[:, d].max(), x_src[:, d].max())
+            origin[d] = vmin
+            extent[d] = vmax - vmin
+        if not np.isfinite(extent[d]):
+            raise ValueError("build_csr: positions must be finite")
+        n = math.floor(extent[d] / (r * _CELL_PAD)) if extent[d] > 0 else 1
+        ncell[d] = max(1, min(n, 2**40))
+    # Keep the grid proportional to the particle count (a far-away outlier on a
+    # non-periodic axis must not allocate a huge grid): coarsening only makes
+    # cells larger, which stays correct.
+    cap = 4 * n_total + 1024
+    while math.prod(int(c) for c in ncell) > cap:  # Python ints: no overflow
+        d = int(np.argmax(ncell))
+        ncell[d] = max(1, ncell[d] // 2)
+    for d in range(dim):
+        cell[d] = extent[d] / ncell[d] if extent[d] > 0 else 1.0
+    # Stencil offsets per axis, deduped: a periodic axis with 2 cells reaches
+    # its other cell through +1 only, an axis with 1 cell only through 0.
+    noff = np.ones(3, dtype=np.int64)
+    offs = np.zeros((3, 3), dtype=np.int64)
+    for d in range(3):
+        if ncell[d] == 1:
+            noff[d] = 1
+            offs[d, 0] = 0
+        elif ncell[d] == 2 and d < dim and periodic[d]:
+            noff[d] = 2
+            offs[d, :2] = (0, 1)
+        else:
+            noff[d] = 3
+            offs[d, :] = (-1, 0, 1)
+    return origin, cell, ncell, noff, offs
+
+
+def build_csr(x_dst, x_src, lo, length, periodic, rcut, same, parallel=False):
+    """Radius neighbour list of ``x_src`` around ``x_dst`` as destination-major CSR.
+
+    Parameters
+    ----------
+    x_dst : float64 (n_dst, dim)
+        Destination positions (m).  May be unwrapped on periodic axes and may
+        lie outside the box on non-periodic axes.
+    x_src : float64 (n_src, dim)
+        Source positions (m), same conventions.
+    lo, length : float64 (dim,)
+        Box lower corner and edge lengths (m); only used on periodic axes.
+    periodic : uint8 (dim,)
+        1 where the axis is periodic.
+    rcut : float
+        Search radius (m); a pair is listed when its minimum-image distance is
+        strictly below ``rcut``.  Callers keep ``rcut <= length / 2`` on
+        periodic axes (a larger radius still gives each minimum-image pair once).
+    same : bool
+        Source and destination are the same node set: ``j == i`` is excluded.
+    parallel : bool
+        Run the count and fill passes with ``numba.prange`` over destinations
+        (worth it for large sets only; the result is identical).
+
+    Returns
+    -------
+    offsets : int64 (n_dst + 1,)
+    indices : int64 (nnz,)
+        Neighbours of ``i`` are ``indices[offsets[i]:offsets[i + 1]]``, sorted
+        ascending.
+    """
+    lo = np.ascontiguousarray(lo, dtype=np.float64).reshape(-1)
+    length = np.ascontiguousarray(length, dtype=np.float64).reshape(-1)
+    periodic = np.ascontiguousarray(periodic, dtype=np.uint8).reshape(-1)
+    dim = lo.size
+    if length.size != dim or periodic.size != dim or dim not in (1, 2, 3):
+        raise ValueError("build_csr: lo, length and periodic must have the same 1-3 entries")
+    x_dst = _as_positions(x_dst, dim, "x_dst")
+    x_src = x_dst if (x_src is x_dst) else _as_positions(x_src, dim, "x_src")
+    rcut = float(rcut)
+    if not rcut > 0.0:
+        raise ValueError(f"build_csr: rcut must be positive, got {rcut}")
+    same = bool(same)
+    if same and x_src.shape[0] != x_dst.shape[0]:
+        raise ValueError("build_csr: same=True needs equally many sources and destinations")
+    n_dst, n_src = x_dst.shape[0], x_src.shape[0]
+    if n_dst == 0 or n_src == 0:
+        return np.zeros(n_dst + 1, dtype=np.int64), np.empty(0, dtype=np.int64)
+
+    origin, cell, ncell, noff, offs = _grid(x_dst, x_src, lo, length, periodic, rcut,
+                                            n_src + n_dst)
+    per = periodic.astype(np.uint8)
+    scoords = _cell_coords(x_src, origin, cell, ncell, per, lo, length)
+    dcoords = scoords if (x_src is x_dst) else _cell_coords(x_dst, origin, cell, ncell, per,
+                                                            lo, length)
+    cell_start, order, xs = _bin_sources(x_src, scoords, ncell, lo, length, per)
+    dorder = order if (x_src is x_dst) else _cell_order(dcoords, ncell)
+
+    periodic3 = np.zeros(3, dtype=np.uint8)
+    periodic3[:dim] = per
+    length3 = np.ones(3)
+    length3[:dim] = length
+    lo3 = np.zeros(3)
+    lo3[:dim] = lo
+    r2 = rcut * rcut
+    count = _count_parallel if parallel else _count_serial
+    fill = _fill_parallel if parallel else _fill_serial
+    counts = count(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
+                   lo3, periodic3, length3, r2, same)
+    offsets = np.zeros(n_dst + 1, dtype=np.int64)
+    np.cumsum(counts, out=offsets[1:])
+    indices = np.empty(offsets[-1], dtype=np.int64)
+    fill(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
+         lo3, periodic3, length3, r2, same, offsets, indices)
+    return offsets, indices
+
+
+class NeighbourList:
+    """A reusable Verlet list with skin.
+
+    The list is built with radius ``rcut + skin`` (m) and rebuilt only when some
+    particle of either set has moved more than ``skin / 2`` (m, minimum-image
+    displacement) since the last build, or when the set sizes or the box
+    changed.  Between builds it therefore still holds every pair closer than
+    ``rcut``; pair loops must test the actual distance against ``rcut``.
+
+    Attributes: ``rcut``, ``skin`` (m), ``same``, ``parallel``, ``offsets``,
+    ``indices`` (CSR as from :func:`build_csr`, ``None`` before the first
+    build) and ``n_builds``.
+    """
+
+    def __init__(self, rcut, skin, same, parallel=False):
+        rcut = float(rcut)
+        skin = float(skin)
+        if not rcut > 0.0:
+            raise ValueError(f"NeighbourList: rcut must be positive, got {rcut}")
+        if not skin >= 0.0:
+            raise ValueError(f"NeighbourList: skin must be >= 0, got {skin}")
+        self.rcut = rcut
+        self.skin = skin
+        self.same = bool(same)
+        self.parallel = bool(parallel)
+        self.offsets = None
+        self.indices = None
+        self.n_builds = 0
+        self._x_dst0 = None
+        self._x_src0 = None
+        self._length0 = None
+        self._periodic0 = None
+
+    def needs_rebuild(self, x_dst, x_src, length, periodic) -> bool:
+        """True if never built, sizes/box changed, or a particle moved more than ``skin/2`` (m)."""
+        if self.offsets is None:
+            return True
+        length = np.asarray(length, dtype=np.float64).reshape(-1)
+        periodic = np.asarray(periodic, dtype=np.uint8).reshape(-1)
+        if not (np.array_equal(length, self._length0) and np.array_equal(periodic, self._periodic0)):
+            return True
+        dim = length.size
+        x_dst = _as_positions(x_dst, dim, "x_dst")
+        if x_dst.shape != self._x_dst0.shape:
+            return True
+        lim2 = (0.5 * self.skin) ** 2
+        if x_dst.shape[0] and _max_disp2(x_dst, self._x_dst0, length, periodic) > lim2:
+            return True
+        if x_src is x_dst and self._x_src0 is self._x_dst0:
+            return False  # one array for both sets, now and at the build
+        x_src = _as_positions(x_src, dim, "x_src")
+        if x_src.shape != self._x_src0.shape:
+            return True
+        return bool(x_src.shape[0] and _max_disp2(x_src, self._x_src0, length, periodic) > lim2)
+
+    def update(self, x_dst, x_src, lo, length, periodic) -> bool:
+        """Rebuild the list (radius ``rcut + skin``, m) if needed; return True if it was rebuilt."""
+        if not self.needs_rebuild(x_dst, x_src, length, periodic):
+            return False
+        self.offsets, self.indices = build_csr(x_dst, x_src, lo, length, periodic,
+                                               self.rcut + self.skin, self.same, self.parallel)
+        length = np.asarray(length, dtype=np.float64).reshape(-1)
+        dim = length.size
+        self._x_dst0 = _as_positions(x_dst, dim, "x_dst").copy()
+        self._x_src0 = (self._x_dst0 if x_src is x_dst
+                        else _as_positions(x_src, dim, "x_src").copy())
+        self._length0 = length.copy()
+        self._periodic0 = np.asarray(periodic, dtype=np.uint8).reshape(-1).copy()
+        self.n_builds += 1
+        return True
+
+    def mean_neighbours(self) -> float:
+        """Average number of list entries per destination (radius ``rcut + skin``)."""
+        if self.offsets is None or self.offsets.size <= 1:
+            return 0.0
+        return float(self.indices.size) / float(self.offsets.size - 1)

@@ -1,0 +1,311 @@
+"""``Simulation``: compiles a graph into a plan once and runs the tick loop.
+
+The tick (``step``), for tick index ``t`` (time ``t * dt``):
+
+1. ``pre_tick`` hooks due at ``t``;
+2. if the neuron clock is due (``t % K == 0``): the network's forward pass,
+   reading sensor fields as they are at the start of the tick, then the
+   ``neuron`` hooks (controllers that turn outputs into motor gates);
+   motor values hold until the next neuron tick;
+3. physics: stage 1 of every updater (half kick, drift, half rates);
+   neighbour lists refreshed where a particle moved more than half the skin;
+   accumulators zeroed; edge kernels in dependency order; stage 2;
+4. ``post_tick`` hooks due at ``t``.
+
+Forces at the start of the first tick are computed when the simulation is
+built (and again by :meth:`Simulation.refresh` after a user edits the state).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pnd.errors import PlanError
+from pnd.solver.compiled import CompiledEdge
+from pnd.solver.hooks import Hook
+from pnd.solver.ordering import order_edges
+from pnd.solver.plan import Plan, PlanStep
+
+PARALLEL_THRESHOLD = 20_000
+"""Node count (destinations) from which loops run in parallel when ``parallel=None``.
+
+Waking numba's worker threads costs about 1-2 ms per parallel region on a
+2-core VM, more than a whole serial pass over a few thousand particles."""
+
+
+def _positive(name, v, unit):
+    try:
+        v = float(v)
+    except (TypeError, ValueError):
+        raise PlanError(f"Simulation: {name} must be a number ({unit}), got {v!r}") from None
+    if not (math.isfinite(v) and v > 0):
+        raise PlanError(f"Simulation: {name} must be finite and > 0 {unit}, got {v!r}")
+    return v
+
+
+class Simulation:
+    """Run a :class:`pnd.Graph`.
+
+    Parameters
+    ----------
+    graph : Graph
+        The scene.  Its arrays are advanced in place.
+    dt : float
+        Physics time step (s).
+    dT : float, optional
+        Neuron clock period ΔT (s); must be a whole multiple of ``dt``.
+    clocks : dict, optional
+        Alternatively ``{"physics": 1, "neuron": K}``: strides in ticks.
+    parallel : bool or None
+        Force parallel (True) or serial (False) loops; ``None`` picks parallel
+        for node sets of at least :data:`PARALLEL_THRESHOLD` nodes.
+    skin : float
+        Neighbour-list skin as a fraction of each cutoff (dimensionless).
+    """
+
+    def __init__(self, graph, dt, dT=None, clocks=None, parallel=None, skin=0.2):
+        self.graph = graph
+        self.dt = _positive("dt", dt, "s")
+        self.skin = _positive("skin", skin, "(fraction of the cutoff)")
+        self.clocks = self._clocks(dT, clocks)
+        graph.validate()
+        self.tick = 0
+        self.hooks: list[Hook] = []
+        if parallel is None:
+            self._parallel = lambda n: n >= PARALLEL_THRESHOLD
+        else:
+            self._parallel = lambda n, p=bool(parallel): p
+        self._compile()
+        self.refresh()
+
+    # -- set-up ------------------------------------------------------------------
+    def _clocks(self, dT, clocks):
+        c = {"physics": 1}
+        if clocks is not None:
+            unknown = set(clocks) - {"physics", "neuron"}
+            if unknown:
+                raise PlanError(f"Simulation: unknown clocks {sorted(unknown)}; pnd has 'physics' and 'neuron'")
+            if clocks.get("physics", 1) != 1:
+                raise PlanError("Simulation: the physics clock runs every tick (stride 1); change dt instead")
+            if "neuron" in clocks:
+                k = clocks["neuron"]
+                if int(k) != k or k < 1:
+                    raise PlanError(f"Simulation: the neuron clock stride must be a positive whole number of ticks, got {k!r}")
+                c["neuron"] = int(k)
+        if dT is not None:
+            dT = _positive("dT", dT, "s")
+            k = round(dT / self.dt)
+            if k < 1 or abs(k * self.dt - dT) > 1e-9 * dT:
+                raise PlanError(f"Simulation: dT = {dT:g} s is not a whole multiple of dt = {self.dt:g} s (ratio {dT / self.dt:.6g})")
+            if "neuron" in c and c["neuron"] != k:
+                raise PlanError("Simulation: dT and clocks['neuron'] disagree")
+            c["neuron"] = k
+        return c
+
+    def _compile(self):
+        g = self.graph
+        steps = []
+        phys = [es for es in g.edges.values() if es.law.clock == "physics"]
+        dense = [es for es in g.edges.values() if es.law.clock == "neuron"]
+        for es in g.edges.values():
+            if es.law.clock not in ("physics", "neuron"):
+                raise PlanError(f"edge set {es.key}: unknown clock {es.law.clock!r}")
+        for es in g.edges.values():
+            es.law.prepare(es)
+        # network
+        self.network_runner = None
+        if dense:
+            from pnd.solver.network import NetworkRunner
+
+            self.clocks.setdefault("neuron", 1)
+            self.network_runner = NetworkRunner(dense)
+            for line, ess in zip(self.network_runner.describe(), self.network_runner.layers):
+                es = ess[0]
+                steps.append(PlanStep("network", "neuron", es.dst.label, line,
+                                      tuple({e.law.src_field for e in ess}) + ("a",)))
+        # updaters
+        self.updaters = []
+        for ns in g.nodes.values():
+            u = ns.kind.updater(ns)
+            if getattr(u, "active", True):
+                self.updaters.append(u)
+        for u in self.updaters:
+            for w in u.describe(1):
+                steps.append(PlanStep("stage1", "physics", u.ns.name, w, tuple(sorted(set(w.replace(";", " ").split()) & set(u.ns.fields)))))
+        # edges
+        self.nlists = {}
+        ordered = order_edges(phys)
+        self.edges = [CompiledEdge(es, g, self._parallel, self.nlists, self.skin) for es in ordered]
+        for key, nl in self.nlists.items():
+            steps.append(PlanStep("neighbours", "physics", f"{key[0]} -> {key[1]}",
+                                  f"cell list, cutoff {key[2]:g} m + skin {nl.skin:g} m", ("x",)))
+        zero = {}
+        for ce in self.edges:
+            for dr in ce.directions or [None]:
+                dset = ce.es.dst.set if dr is None else dr.dst
+                for f in ce.es.law.writes:
+                    zero.setdefault((dset.name, f), dset.fields[f])
+        for (nsname, f) in zero:
+            steps.append(PlanStep("zero", "physics", nsname, f"{f} = 0", (f,)))
+        self._zero = list(zero.values())
+        for ce in self.edges:
+            law = ce.es.law
+            fields = tuple(dict.fromkeys(tuple(law.src_reads) + tuple(law.dst_reads) + tuple(law.writes) + tuple(law.sets)))
+            par = "parallel" if ce.parallel else "serial"
+            steps.append(PlanStep("edges", "physics", str(ce.es.key), f"{law.describe()} [{ce.conn}, {par}]", fields))
+        for u in self.updaters:
+            for w in u.describe(2):
+                steps.append(PlanStep("stage2", "physics", u.ns.name, w, tuple(sorted(set(w.replace(";", " ").split()) & set(u.ns.fields)))))
+        self.plan = Plan(self.dt, dict(self.clocks), steps, {ns.name: tuple(ns.fields) for ns in g.nodes.values()})
+        self._bind()
+
+    def _bind(self):
+        self._stage1, self._stage2 = [], []
+        for u in self.updaters:
+            a, b = u.bind(self.dt)
+            self._stage1 += a
+            self._stage2 += b
+        box = self.graph.box
+        lo, L, per = box.lo, box.length, box.periodic_mask
+        self._nl_args = []
+        for (sname, dname, _), nl in self.nlists.items():
+            xs = self.graph.nodes[sname].fields["x"]
+            xd = self.graph.nodes[dname].fields["x"]
+            self._nl_args.append((nl, xd, xs, lo, L, per))
+        self._edge_calls = [c for ce in self.edges for c in ce.calls]
+        self._neuron_k = self.clocks.get("neuron")
+
+    # -- running -------------------------------------------------------------------
+    @property
+    def t(self) -> float:
+        """Simulated time (s)."""
+        return self.tick * self.dt
+
+    def add_hook(self, fn, every: int = 1, at: str = "post_tick", name: str = "") -> Hook:
+        """Call ``fn(sim)`` at point ``at`` every ``every`` ticks (see :class:`pnd.solver.hooks.Hook`)."""
+        h = Hook(fn, every, at, name)
+        self.hooks.append(h)
+        return h
+
+    def remove_hook(self, hook: Hook) -> None:
+        self.hooks.remove(hook)
+
+    def _forces(self):
+        for a in self._zero:
+            a.fill(0.0)
+        for c in self._edge_calls:
+            c()
+
+    def refresh(self) -> None:
+        """Rebuild neighbour lists and recompute every accumulator from the current state.
+
+        Call it after editing positions or other state by hand (e.g. an episode reset).
+        """
+        for nl, xd, xs, lo, L, per in self._nl_args:
+            nl.offsets = None
+            nl.update(xd, xs, lo, L, per)
+        self._forces()
+
+    def forward(self) -> None:
+        """Run the network's forward pass now (what a neuron tick does)."""
+        if self.network_runner is not None:
+            self.network_runner()
+
+    def step(self) -> None:
+        """Advance one tick (see the module docstring for its skeleton)."""
+        t = self.tick
+        hooks = self.hooks
+        if hooks:
+            for h in hooks:
+                if h.at == "pre_tick" and t % h.every == 0:
+                    h.fn(self)
+        k = self._neuron_k
+        if k is not None and t % k == 0:
+            if self.network_runner is not None:
+                self.network_runner()
+            for h in hooks:
+                if h.at == "neuron" and (t // k) % h.every == 0:
+                    h.fn(self)
+        for c in self._stage1:
+            c()
+        for nl, xd, xs, lo, L, per in self._nl_args:
+            nl.update(xd, xs, lo, L, per)
+        for a in self._zero:
+            a.fill(0.0)
+        for c in self._edge_calls:
+            c()
+        for c in self._stage2:
+            c()
+        self.tick = t + 1
+        if hooks:
+            for h in hooks:
+                if h.at == "post_tick" and t % h.every == 0:
+                    h.fn(self)
+
+    def run(self, n_ticks: int | None = None, t_end: float | None = None, progress: bool = False) -> None:
+        """Run ``n_ticks`` ticks, or until simulated time ``t_end`` (s).
+
+        ``progress=True`` shows a progress bar (tqdm).
+        """
+        if (n_ticks is None) == (t_end is None):
+            raise PlanError("Simulation.run: give exactly one of n_ticks or t_end")
+        if t_end is not None:
+            n = round((float(t_end) - self.t) / self.dt)
+            if n < 0:
+                raise PlanError(f"Simulation.run: t_end = {t_end:g} s is before the current time {self.t:g} s")
+        else:
+            if int(n_ticks) != n_ticks or n_ticks < 0:
+                raise PlanError(f"Simulation.run: n_ticks must be a non-negative integer, got {n_ticks!r}")
+            n = int(n_ticks)
+        if progress:
+            from tqdm.auto import tqdm
+
+            bar = tqdm(total=n, unit="tick", desc="pnd")
+            chunk = max(1, n // 200)
+            done = 0
+            while done < n:
+                m = min(chunk, n - done)
+                for _ in range(m):
+                    self.step()
+                done += m
+                bar.update(m)
+            bar.close()
+        else:
+            step = self.step
+            for _ in range(n):
+                step()
+
+    # -- diagnostics ------------------------------------------------------------------
+    def kinetic_energy(self) -> float:
+        """Sum of m |v|^2 / 2 over every moving particle set (J)."""
+        e = 0.0
+        for ns in self.graph.nodes.values():
+            if ns.kind.moves and ns.n:
+                e += 0.5 * float(np.sum(ns.fields["m"] * np.sum(ns.fields["v"] ** 2, axis=1)))
+        return e
+
+    def energy(self) -> dict:
+        """Energies (J): ``kinetic``, one entry per edge set with a potential, and ``total``.
+
+        Computed only when asked (an extra pass per edge set).
+        """
+        out = {"kinetic": self.kinetic_energy()}
+        for ce in self.edges:
+            e = ce.energy()
+            if not math.isnan(e):
+                out[str(ce.es.key)] = e
+        out["total"] = sum(out.values())
+        return out
+
+    @property
+    def network(self):
+        """The signal edges as a ``torch.nn.Module`` sharing their parameters."""
+        if getattr(self, "_network", None) is None:
+            from pnd.solver.network import graph_network
+
+            dense = [es for es in self.graph.edges.values() if es.law.clock == "neuron"]
+            if not dense:
+                raise PlanError("this scene has no signal edges, so it has no network")
+            self._network = graph_network(dense)
+        return self._network

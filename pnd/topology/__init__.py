@@ -1,0 +1,5 @@
+"""Bond builders (lattices, chains, tubes, networkx graphs) and the networkx export."""
+from pnd.topology.bonds import bonds_from_networkx, chain_bonds, grid_bonds, tube_lattice
+from pnd.topology.nx import to_networkx
+
+__all__ = ["chain_bonds", "grid_bonds", "tube_lattice", "bonds_from_networkx", "to_networkx"]
