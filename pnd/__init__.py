@@ -10,6 +10,7 @@ from pnd.field import Field
 from pnd.graph import EdgeSet, Graph
 from pnd.nodes import Dual, Fluid, Neuron, NodeKind, NodeRef, NodeSet, Solid, Wall
 from pnd.solver.simulation import Simulation
+from pnd import topology
 
 PeriodicBox = Box
 

@@ -18,7 +18,8 @@ class EdgeSet:
     ``(source index, destination index)`` into the two node sets.
     """
 
-    def __init__(self, src: NodeRef, rel: str, dst: NodeRef, law: EdgeKind, pairs=None):
+    def __init__(self, src: NodeRef, rel: str, dst: NodeRef, law: EdgeKind, pairs=None, box=None):
+        self.graph_box = box
         self.src = src
         self.rel = rel
         self.dst = dst
@@ -180,15 +181,24 @@ class Graph:
                     raise GraphError(f"{where}: needs field {fname!r} on {b.label!r} ({b.set.kind.name}), which has no such field")
         law.check(s, d, self)
 
-        # -- all checks passed: mutate
-        for a, b in ends:
-            for f in law.src_new:
-                a.set.require(f)
-            for f in law.dst_new:
-                b.set.require(f)
-        es = EdgeSet(s, rel, d, law, p)
-        self.edges[key] = es
-        law.attach(es)
+        # -- all checks passed: mutate, and undo everything if the kind's attach refuses
+        added = []
+        try:
+            for a, b in ends:
+                for ns, specs in ((a.set, law.src_new), (b.set, law.dst_new)):
+                    for f in specs:
+                        if f.name not in ns.fields:
+                            ns.require(f)
+                            added.append((ns, f.name))
+            es = EdgeSet(s, rel, d, law, p, self.box)
+            self.edges[key] = es
+            law.attach(es)
+        except BaseException:
+            self.edges.pop(key, None)
+            for ns, name in added:
+                ns.fields.pop(name, None)
+                ns.specs.pop(name, None)
+            raise
         return es
 
     def _check_pairs(self, where, s, d, pairs):

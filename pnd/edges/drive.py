@@ -51,21 +51,31 @@ class Drive(EdgeKind):
         A fixed direction (normalised here).
     axis : (point, direction), optional
         Push towards this line instead: ``ê_i`` is the unit vector from the
-        particle to its foot on the axis (the paper's contraction).  Exactly
-        one of ``direction`` and ``axis`` is given.
+        particle to its foot on the axis (the paper's contraction).
+    center : point, optional
+        Push towards this point (e.g. the centre of a 2D ring).
+        Exactly one of ``direction``, ``axis`` and ``center`` is given.
     """
 
     name = "drive"
     connectivity = "self"
     writes = ("f",)
 
-    def __init__(self, f0, field: str = "gate", direction=None, axis=None):
+    def __init__(self, f0, field: str = "gate", direction=None, axis=None, center=None):
         self.f0 = finite("Drive", "f0", f0)
         self.field = field
         self.dst_reads = ("x", field)
-        if (direction is None) == (axis is None):
-            raise GraphError("Drive: give exactly one of direction=... or axis=(point, direction)")
+        if sum(v is not None for v in (direction, axis, center)) != 1:
+            raise GraphError("Drive: give exactly one of direction=..., axis=(point, direction) or center=point")
         pt, u = np.zeros(3), np.zeros(3)
+        if center is not None:
+            c = np.asarray(center, dtype=float).reshape(-1)
+            if c.size > 3 or not np.all(np.isfinite(c)):
+                raise GraphError("Drive: center must be a finite point")
+            pt[: c.size] = c
+            self._p = (self.f0, 1.0, *pt, 0.0, 0.0, 0.0)
+            self._mode, self._u = "center", np.zeros(3)
+            return
         if direction is not None:
             mode = 0.0
             d = np.asarray(direction, dtype=float).reshape(-1)

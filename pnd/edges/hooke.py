@@ -73,13 +73,21 @@ class Hooke(EdgeKind):
             if isinstance(v, np.ndarray) and v.size != nb:
                 raise GraphError(f"Hooke on {edgeset.key}: {name} has {v.size} values for {nb} bonds")
         if self.r0 is None:
-            g = edgeset.src.set.dim
             xs = edgeset.src.set.fields["x"][edgeset.pairs[:, 0]]
             xd = edgeset.dst.set.fields["x"][edgeset.pairs[:, 1]]
-            self._r0_bonds = np.linalg.norm(xd - xs, axis=1) if g else np.zeros(nb)
+            self._r0_bonds = np.linalg.norm(self._min_image(xd - xs, edgeset), axis=1)
         else:
             self._r0_bonds = np.broadcast_to(self.r0, (nb,)).astype(np.float64)
         self._k_bonds = np.broadcast_to(self.k, (nb,)).astype(np.float64)
+
+    @staticmethod
+    def _min_image(d, edgeset):
+        box = edgeset.graph_box
+        L = box.length
+        for ax in range(d.shape[1]):
+            if box.periodic[ax]:
+                d[:, ax] -= L[ax] * np.floor(d[:, ax] / L[ax] + 0.5)
+        return d
 
     def bond_arrays(self, edgeset):
         """Per-bond arrays ``(r0 (m), k (N/m))`` in the order of ``pairs``."""

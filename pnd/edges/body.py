@@ -1,0 +1,82 @@
+"""A constant body acceleration on every node of a set: gravity, or a pressure-gradient drive.
+
+    f_i += m_i g                 (N)
+    U    = -sum_i m_i g . x_i     (J)
+
+Positions in pnd are never wrapped, so ``x`` is the unwrapped position and the
+potential needs no minimum image (it decreases without bound along ``g``, as a
+body force's potential does: on a periodic axis it is the work done by the drive).
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from pnd.edges.base import EdgeKind
+from pnd.errors import GraphError
+
+
+@numba.njit(inline="always")
+def _body_node(i, e, dst, ef, p, acc, L, per):
+    m = dst[1]
+    f = acc[0]
+    for c in range(f.shape[1]):
+        f[i, c] += m[i] * p[c]
+
+
+@numba.njit(inline="always")
+def _body_energy(i, e, dst, ef, p, acc, L, per):
+    x, m = dst[0], dst[1]
+    s = 0.0
+    for c in range(x.shape[1]):
+        s += p[c] * x[i, c]
+    acc[0][i] -= m[i] * s
+
+
+class BodyForce(EdgeKind):
+    """``f += m g`` on every node of a set or subset (self connectivity).
+
+    Parameters
+    ----------
+    g : sequence of float
+        Acceleration (m/s^2), one component per dimension of the scene, e.g.
+        ``(0, -9.81)`` for gravity in 2D or ``(G, 0, 0)`` for a uniform
+        pressure-gradient drive ``G = -(dp/dx) / rho`` of a Poiseuille flow.
+
+    Connect it from a set to itself: ``g.connect(fluid, "gravity", fluid, BodyForce(g=(0, -9.81)))``.
+    The node set needs ``x``, ``m`` and ``f``.
+    """
+
+    name = "body"
+    connectivity = "self"
+    dst_reads = ("x", "m")
+    writes = ("f",)
+    node = _body_node
+    energy_node = _body_energy
+
+    def __init__(self, g):
+        try:
+            a = np.asarray(g, dtype=np.float64).reshape(-1)
+        except (TypeError, ValueError):
+            raise GraphError(f"BodyForce: parameter g must be a sequence of numbers (m/s^2), got {g!r}") from None
+        if a.size not in (1, 2, 3) or not np.all(np.isfinite(a)):
+            raise GraphError(f"BodyForce: parameter g must have 1-3 finite components (m/s^2), got {g!r}")
+        self.g = a
+
+    def check(self, src, dst, graph):
+        if self.g.size != graph.dim:
+            raise GraphError(f"BodyForce: parameter g has {self.g.size} components for a {graph.dim}-D scene")
+        for name in ("x", "m", "f"):
+            if name not in dst.set.fields:
+                raise GraphError(f"BodyForce: node set {dst.label!r} ({dst.set.kind.name}) has no {name!r}")
+
+    def params(self):
+        return tuple(float(v) for v in self.g)
+
+    def param_dict(self):
+        return {"|g|": float(math.sqrt(float(np.dot(self.g, self.g))))}
+
+    def describe(self):
+        return f"body(g={tuple(float(v) for v in self.g)} m/s^2)"
