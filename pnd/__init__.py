@@ -10,6 +10,7 @@ from pnd.field import Field
 from pnd.graph import EdgeSet, Graph
 from pnd.nodes import Dual, Fluid, Neuron, NodeKind, NodeRef, NodeSet, Solid, Wall
 from pnd.solver.simulation import Simulation
+from pnd.solver.guards import Guards
 from pnd import topology
 
 PeriodicBox = Box
@@ -19,5 +20,5 @@ __all__ = [
     "Box", "PeriodicBox", "Graph", "EdgeSet", "Simulation", "Field",
     "NodeKind", "NodeSet", "NodeRef", "Fluid", "Solid", "Wall", "Dual", "Neuron",
     "EdgeKind", "Hooke", "Tether", "Drive", "Dense",
-    "PndError", "GraphError", "PlanError", "StabilityError", "RunError",
+    "Guards", "PndError", "GraphError", "PlanError", "StabilityError", "RunError",
 ]

@@ -131,6 +131,14 @@ class EdgeKind:
     def prepare(self, edgeset) -> None:
         """Called when a Simulation is compiled, after fields are final."""
 
+    def stiffness(self, edgeset) -> list:
+        """Spring-like kinds: ``[(node set, per-node Σ k/m row (1/s^2))]`` for the springs criterion."""
+        return []
+
+    def limits(self, edgeset, ctx) -> list:
+        """Other stability limits as :class:`pnd.solver.stability.Limit` (acoustic, viscous, ...)."""
+        return []
+
     def describe(self) -> str:
         ps = ", ".join(f"{k}={v:g}" for k, v in self.param_dict().items())
         return f"{self.name}({ps})"

@@ -93,6 +93,18 @@ class Hooke(EdgeKind):
         """Per-bond arrays ``(r0 (m), k (N/m))`` in the order of ``pairs``."""
         return (self._r0_bonds, self._k_bonds)
 
+    def stiffness(self, edgeset):
+        s, d, p = edgeset.src.set, edgeset.dst.set, edgeset.pairs
+        ms, md = s.fields["m"][p[:, 0]], d.fields["m"][p[:, 1]]
+        k = self._k_bonds
+        cross = k / np.sqrt(ms * md)
+        rd = np.bincount(p[:, 1], weights=k / md + cross, minlength=d.n)
+        if s is d:
+            rd += np.bincount(p[:, 0], weights=k / ms + cross, minlength=s.n)
+            return [(d, rd)]
+        rs = np.bincount(p[:, 0], weights=k / ms + cross, minlength=s.n)
+        return [(d, rd), (s, rs)]
+
     def param_dict(self):
         k = self.k if np.ndim(self.k) == 0 else float(np.mean(self.k))
         d = {"k": k}

@@ -60,5 +60,12 @@ class Tether(EdgeKind):
     def params(self):
         return (self.k,)
 
+    def stiffness(self, edgeset):
+        ns = edgeset.dst.set
+        row = np.zeros(ns.n)
+        idx = slice(None) if edgeset.dst.index is None else edgeset.dst.index
+        row[idx] = self.k / ns.fields["m"][idx]
+        return [(ns, row)]
+
     def param_dict(self):
         return {"k": self.k}

@@ -62,9 +62,16 @@ class Simulation:
         for node sets of at least :data:`PARALLEL_THRESHOLD` nodes.
     skin : float
         Neighbour-list skin as a fraction of each cutoff (dimensionless).
+    guards : Guards, bool or None
+        Run-time checks (:class:`pnd.solver.guards.Guards`); ``None`` or
+        ``True`` use the defaults (every 100 ticks, raise), ``False`` none.
+    allow_unstable : bool
+        Run even if ``dt`` exceeds :meth:`stable_dt` (otherwise StabilityError).
     """
 
-    def __init__(self, graph, dt, dT=None, clocks=None, parallel=None, skin=0.2):
+    def __init__(self, graph, dt, dT=None, clocks=None, parallel=None, skin=0.2, guards=None, allow_unstable=False):
+        from pnd.solver.guards import Guards
+
         self.graph = graph
         self.dt = _positive("dt", dt, "s")
         self.skin = _positive("skin", skin, "(fraction of the cutoff)")
@@ -72,12 +79,26 @@ class Simulation:
         graph.validate()
         self.tick = 0
         self.hooks: list[Hook] = []
+        self.events: list = []
+        self.stopped = False
+        if guards is None or guards is True:
+            guards = Guards()
+        elif guards is False:
+            guards = None
+        elif not isinstance(guards, Guards):
+            raise PlanError(f"Simulation: guards must be a pnd.solver.guards.Guards, True/None or False, got {guards!r}")
+        self.guards = guards
+        self.allow_unstable = bool(allow_unstable)
+        if not self.allow_unstable:
+            self.check_dt()
         if parallel is None:
             self._parallel = lambda n: n >= PARALLEL_THRESHOLD
         else:
             self._parallel = lambda n, p=bool(parallel): p
         self._compile()
         self.refresh()
+        if self.guards is not None:
+            self.guards.arm(self)
 
     # -- set-up ------------------------------------------------------------------
     def _clocks(self, dT, clocks):
@@ -242,6 +263,12 @@ class Simulation:
             for h in hooks:
                 if h.at == "post_tick" and t % h.every == 0:
                     h.fn(self)
+        gd = self.guards
+        if gd is not None and self.tick % gd.every == 0:
+            ev = gd.check(self)
+            if ev is not None:
+                self.events.append(ev)
+                self.stopped = True
 
     def run(self, n_ticks: int | None = None, t_end: float | None = None, progress: bool = False) -> None:
         """Run ``n_ticks`` ticks, or until simulated time ``t_end`` (s).
@@ -264,17 +291,41 @@ class Simulation:
             bar = tqdm(total=n, unit="tick", desc="pnd")
             chunk = max(1, n // 200)
             done = 0
-            while done < n:
+            self.stopped = False
+            while done < n and not self.stopped:
                 m = min(chunk, n - done)
                 for _ in range(m):
                     self.step()
+                    if self.stopped:
+                        break
                 done += m
                 bar.update(m)
             bar.close()
         else:
+            self.stopped = False
             step = self.step
             for _ in range(n):
                 step()
+                if self.stopped:
+                    break
+
+    # -- stability ---------------------------------------------------------------------
+    def stable_dt(self):
+        """The largest stable dt (s) with its limiting criterion (:func:`pnd.solver.stability.stable_dt`)."""
+        from pnd.solver.stability import stable_dt
+
+        return stable_dt(self.graph)
+
+    def check_dt(self) -> None:
+        """Raise StabilityError if ``dt`` exceeds the scene's stable dt, naming the criterion and node set."""
+        from pnd.errors import StabilityError
+
+        res = self.stable_dt()
+        if res.limiting is not None and self.dt > res.dt * (1 + 1e-12):
+            raise StabilityError(
+                f"Simulation: dt = {self.dt:.4g} s exceeds the stable dt {res.dt:.4g} s set by {res.limiting}; "
+                f"lower dt, or pass allow_unstable=True to run anyway"
+            )
 
     # -- diagnostics ------------------------------------------------------------------
     def kinetic_energy(self) -> float:

@@ -1,0 +1,143 @@
+"""Run-time guards: stop a run that has gone wrong, with the tick, node set and particles named.
+
+Checked every ``every`` ticks (default 100; the cost is measured in
+``benchmarks/bench_guards.py``).  A failed check raises :class:`pnd.RunError`
+or, with ``on_failure="event"``, is recorded in ``sim.events`` and ends the
+current ``run`` early (``sim.stopped`` is set), so that a learning episode can
+end with a penalty instead of crashing training.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pnd.errors import PlanError, RunError
+
+STATE_FIELDS = ("x", "v", "rho", "T")
+
+
+@dataclass(frozen=True)
+class GuardEvent:
+    """A failed check: ``check`` name, ``tick``, simulated ``time`` (s), ``node_set``, offending ``indices``, ``message``."""
+
+    check: str
+    tick: int
+    time: float
+    node_set: str
+    indices: tuple
+    message: str
+
+
+@dataclass
+class Guards:
+    """Which checks run, how often, and what a failure does.
+
+    Parameters
+    ----------
+    every : int
+        Check interval (ticks).
+    on_failure : str
+        ``"raise"`` (RunError) or ``"event"`` (record, stop the run).
+    finite : bool
+        Positions, velocities, densities and temperatures must stay finite.
+    density_tolerance : float or None
+        Largest allowed ``|rho / rho0 - 1|`` (fraction) on sets whose SPH edges
+        declare a reference density ``rho0``; also ``rho > 0`` always.
+        Weak compressibility assumes about 0.01-0.03; the default 0.1 only
+        catches broken runs.
+    escape_margin : float or None
+        Particles farther than this (m) outside the box along a non-periodic
+        axis have escaped; None disables the check.
+    energy_growth : float or None
+        For runs that should not gain energy: the largest allowed relative
+        growth of ``sim.energy()["total"]`` above its value when the guard was
+        armed.  Off by default (it costs an energy pass).
+    """
+
+    every: int = 100
+    on_failure: str = "raise"
+    finite: bool = True
+    density_tolerance: float | None = 0.1
+    escape_margin: float | None = 0.0
+    energy_growth: float | None = None
+    _e0: float | None = field(default=None, repr=False)
+
+    def __post_init__(self):
+        if int(self.every) != self.every or self.every < 1:
+            raise PlanError(f"Guards: every must be a positive number of ticks, got {self.every!r}")
+        if self.on_failure not in ("raise", "event"):
+            raise PlanError(f"Guards: on_failure must be 'raise' or 'event', got {self.on_failure!r}")
+        for name in ("density_tolerance", "escape_margin", "energy_growth"):
+            v = getattr(self, name)
+            if v is not None and not (np.isfinite(v) and v >= 0):
+                raise PlanError(f"Guards: {name} must be None or a finite number >= 0, got {v!r}")
+
+    # -- the checks ----------------------------------------------------------------
+    def arm(self, sim):
+        self._rho0 = {}
+        for es in sim.graph.edges.values():
+            rho0 = getattr(es.law, "rho0", None)
+            if rho0 is not None:
+                for ref in (es.src, es.dst):
+                    if "rho" in ref.set.fields and ref.set.kind.moves:
+                        self._rho0.setdefault(ref.set.name, float(rho0))
+        self._e0 = sim.energy()["total"] if self.energy_growth is not None else None
+
+    def check(self, sim):
+        """Run every enabled check; return the first failure as a GuardEvent, or None."""
+        g = sim.graph
+        for ns in g.nodes.values():
+            if ns.n == 0:
+                continue
+            if self.finite:
+                for name in STATE_FIELDS:
+                    a = ns.fields.get(name)
+                    if a is None:
+                        continue
+                    ok = np.isfinite(a)
+                    if not ok.all():
+                        bad = np.flatnonzero(~ok.reshape(ns.n, -1).all(axis=1))
+                        cause = {"x": "an unstable time step or a force blow-up", "v": "an unstable time step or a force blow-up",
+                                 "rho": "density by continuity diverging (dt above the acoustic limit?)",
+                                 "T": "a heat time step above h^2/diffusivity"}[name]
+                        return self._event(sim, "non-finite", ns.name, bad, f"field {name!r} is not finite; likely cause: {cause}")
+            if "rho" in ns.fields and ns.kind.moves:
+                rho = ns.fields["rho"]
+                bad = np.flatnonzero(~(rho > 0))
+                if bad.size:
+                    return self._event(sim, "density", ns.name, bad, "density is not positive (particles overlapping or c0 too low)")
+                rho0 = self._rho0.get(ns.name)
+                if rho0 is not None and self.density_tolerance is not None:
+                    dev = np.abs(rho / rho0 - 1.0)
+                    bad = np.flatnonzero(dev > self.density_tolerance)
+                    if bad.size:
+                        return self._event(sim, "density", ns.name, bad,
+                                           f"|rho/rho0 - 1| reached {dev.max():.3g} > {self.density_tolerance:g}: weak compressibility "
+                                           f"is broken (Mach number too high: raise c0 or lower the forcing)")
+            if self.escape_margin is not None and ns.kind.moves and "x" in ns.fields:
+                box = g.box
+                x = ns.fields["x"]
+                out = np.zeros(ns.n, dtype=bool)
+                for ax in range(g.dim):
+                    if not box.periodic[ax]:
+                        out |= (x[:, ax] < box.lo[ax] - self.escape_margin) | (x[:, ax] > box.hi[ax] + self.escape_margin)
+                if out.any():
+                    return self._event(sim, "escape", ns.name, np.flatnonzero(out),
+                                       "particles left the box along a non-periodic axis (missing wall or a blow-up)")
+        if self._e0 is not None:
+            e = sim.energy()["total"]
+            scale = max(abs(self._e0), 1e-300)
+            if e - self._e0 > self.energy_growth * scale:
+                return self._event(sim, "energy", "(all)", np.array([], int),
+                                   f"total energy grew from {self._e0:.6g} J to {e:.6g} J (> {self.energy_growth:g} relative) "
+                                   f"in a run that should not gain energy")
+        return None
+
+    def _event(self, sim, check, nsname, idx, msg):
+        idx = tuple(int(i) for i in np.asarray(idx)[:20])
+        text = f"guard {check!r} at tick {sim.tick} (t = {sim.t:.6g} s), node set {nsname!r}, nodes {list(idx)}: {msg}"
+        ev = GuardEvent(check, sim.tick, sim.t, nsname, idx, text)
+        if self.on_failure == "raise":
+            raise RunError(text)
+        return ev
