@@ -57,15 +57,17 @@ def _suggest(name, options):
 class Graph:
     """A scene: node sets and edge sets in a box of dimension ``dim``.
 
-    ``Graph(dim=2, box=Box(lo, hi, periodic=(True, False)))``.  Names are
+    ``Graph(dim=2, box=Box(lo, hi, periodic=(True, False)))``; without a box
+    the scene is unbounded (no periodic axis, no escape guard).  Names are
     checked: a misspelt node set, subset or field raises, it never creates.
     """
 
     def __init__(self, dim: int, box: Box | None = None):
         if dim not in (1, 2, 3):
             raise GraphError(f"Graph: dim must be 1, 2 or 3, got {dim!r}")
-        if box is None:
-            box = Box(np.full(dim, -1.0), np.full(dim, 1.0))
+        self.bounded = box is not None
+        if box is None:  # unbounded: no periodic axis, and no escape check
+            box = Box(np.full(dim, -1e6), np.full(dim, 1e6))
         if box.dim != dim:
             raise GraphError(f"Graph: box is {box.dim}-D but dim={dim}")
         self.dim = dim

@@ -115,7 +115,7 @@ class Guards:
                         return self._event(sim, "density", ns.name, bad,
                                            f"|rho/rho0 - 1| reached {dev.max():.3g} > {self.density_tolerance:g}: weak compressibility "
                                            f"is broken (Mach number too high: raise c0 or lower the forcing)")
-            if self.escape_margin is not None and ns.kind.moves and "x" in ns.fields:
+            if self.escape_margin is not None and g.bounded and ns.kind.moves and "x" in ns.fields:
                 box = g.box
                 x = ns.fields["x"]
                 out = np.zeros(ns.n, dtype=bool)
