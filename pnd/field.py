@@ -51,6 +51,10 @@ class Field:
         """Per-node shape with ``"dim"`` replaced by ``dim``."""
         return tuple(dim if s == "dim" else int(s) for s in self.shape)
 
-    def allocate(self, n: int, dim: int) -> np.ndarray:
+    def storage_dtype(self, real=np.float64):
+        """The array dtype: a float64 spec is stored in the scene's real type ``real``."""
+        return np.dtype(real) if np.dtype(self.dtype) == np.float64 else np.dtype(self.dtype)
+
+    def allocate(self, n: int, dim: int, real=np.float64) -> np.ndarray:
         """A new array of ``n`` nodes filled with the default."""
-        return np.full((n,) + self.resolve_shape(dim), self.default, dtype=self.dtype)
+        return np.full((n,) + self.resolve_shape(dim), self.default, dtype=self.storage_dtype(real))

@@ -58,11 +58,12 @@ class Graph:
     """A scene: node sets and edge sets in a box of dimension ``dim``.
 
     ``Graph(dim=2, box=Box(lo, hi, periodic=(True, False)))``; without a box
-    the scene is unbounded (no periodic axis, no escape guard).  Names are
+    the scene is unbounded (no periodic axis, no escape guard).  ``dtype``
+    (float64 or float32) is the storage type of every real-valued field.  Names are
     checked: a misspelt node set, subset or field raises, it never creates.
     """
 
-    def __init__(self, dim: int, box: Box | None = None):
+    def __init__(self, dim: int, box: Box | None = None, dtype=np.float64):
         if dim not in (1, 2, 3):
             raise GraphError(f"Graph: dim must be 1, 2 or 3, got {dim!r}")
         self.bounded = box is not None
@@ -70,6 +71,9 @@ class Graph:
             box = Box(np.full(dim, -1e6), np.full(dim, 1e6))
         if box.dim != dim:
             raise GraphError(f"Graph: box is {box.dim}-D but dim={dim}")
+        if np.dtype(dtype) not in (np.dtype(np.float32), np.dtype(np.float64)):
+            raise GraphError(f"Graph: dtype must be float32 or float64, got {dtype!r}")
+        self.dtype = np.dtype(dtype)
         self.dim = dim
         self.box = box
         self.nodes: dict[str, NodeSet] = {}
@@ -104,10 +108,10 @@ class Graph:
                 raise GraphError(f"node set {name!r}: give n or at least one per-node field array")
         if int(n) != n or n < 0:
             raise GraphError(f"node set {name!r}: n must be a non-negative integer, got {n!r}")
-        ns = NodeSet(name, kind, int(n), self.dim)
+        ns = NodeSet(name, kind, int(n), self.dim, self.dtype)
         arrays = {k: ns.check_value(specs[k], v) for k, v in values.items()}
         for f in kind.fields:
-            ns.fields[f.name] = arrays[f.name] if f.name in arrays else f.allocate(ns.n, self.dim)
+            ns.fields[f.name] = arrays[f.name] if f.name in arrays else f.allocate(ns.n, self.dim, self.dtype)
             ns.specs[f.name] = f
         self.nodes[name] = ns
         return ns

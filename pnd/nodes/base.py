@@ -68,7 +68,8 @@ class NodeSet:
     Edge kinds may add fields when they are connected (:meth:`require`).
     """
 
-    def __init__(self, name: str, kind: type, n: int, dim: int):
+    def __init__(self, name: str, kind: type, n: int, dim: int, real=np.float64):
+        self.real = np.dtype(real)
         self.name = name
         self.kind = kind
         self.n = int(n)
@@ -97,7 +98,7 @@ class NodeSet:
         """Allocate field ``spec`` if absent (filled with ``value`` or its default)."""
         if spec.name in self.fields:
             return self.fields[spec.name]
-        arr = spec.allocate(self.n, self.dim)
+        arr = spec.allocate(self.n, self.dim, self.real)
         if value is not None:
             arr[...] = value
         self.fields[spec.name] = arr
@@ -108,9 +109,9 @@ class NodeSet:
         """Return ``value`` as a full array of ``spec``'s shape, or raise naming the field."""
         shape = (self.n,) + spec.resolve_shape(self.dim)
         try:
-            arr = np.asarray(value, dtype=spec.dtype)
+            arr = np.asarray(value, dtype=spec.storage_dtype(self.real))
         except (TypeError, ValueError) as exc:
-            raise GraphError(f"node set {self.name!r}: field {spec.name!r} cannot be read as {np.dtype(spec.dtype)}: {exc}") from None
+            raise GraphError(f"node set {self.name!r}: field {spec.name!r} cannot be read as {spec.storage_dtype(self.real)}: {exc}") from None
         if arr.ndim == 0 or arr.shape == spec.resolve_shape(self.dim):
             arr = np.broadcast_to(arr, shape)
         if arr.shape != shape:
@@ -124,7 +125,7 @@ class NodeSet:
         if spec.positive and np.any(arr <= 0):
             bad = np.flatnonzero(np.any(arr.reshape(self.n, -1) <= 0, axis=1))
             raise GraphError(f"node set {self.name!r}: field {spec.name!r} ({spec.unit}) must be > 0, not at nodes {bad[:10].tolist()}")
-        return np.array(arr, dtype=spec.dtype, copy=True)
+        return np.array(arr, dtype=spec.storage_dtype(self.real), copy=True)
 
     # -- subsets -------------------------------------------------------
     def add_subset(self, name: str, index) -> "NodeRef":

@@ -1,0 +1,156 @@
+"""pnd benchmarks: one command, a table on stdout and benchmarks/latest.json.
+
+    python benchmarks/run.py            # every scene
+    python benchmarks/run.py --quick    # the 15k SPH box and the tiny/laptop tubes (< 2 min)
+    python benchmarks/run.py --only lattice network
+
+Each row: scene, code (pnd or lammps), threads, n_particles, neighbours (mean
+per particle), particle_steps_per_s, us_per_tick, bytes_per_particle, and the
+time split of a tick.  Medians of repeated samples, measured in one run;
+compare ratios, not absolute numbers, across runs on noisy machines.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+import scenes  # noqa: E402
+from timing import median_time, set_threads  # noqa: E402
+
+
+def machine():
+    cpu = platform.processor() or ""
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(), "platform": platform.platform()}
+
+
+def time_sim(scene, sim, threads, ticks, n_particles=None, extra=None):
+    from pnd.solver.profile import memory_bytes, profile
+
+    sim.run(3)  # compile and settle
+    t = median_time(lambda: sim.run(ticks), repeat=5)
+    per_tick = t / ticks
+    n = n_particles if n_particles is not None else sum(ns.n for ns in sim.graph.nodes.values() if "x" in ns.fields)
+    neigh = 0.0
+    if sim.nlists:
+        tot = sum(nl.indices.size for nl in sim.nlists.values() if nl.indices is not None)
+        neigh = tot / max(1, n)
+    split = profile(sim, max(5, ticks // 2))
+    row = {
+        "scene": scene, "code": "pnd", "threads": threads, "n_particles": n, "neighbours": round(neigh, 2),
+        "particle_steps_per_s": n / per_tick if n else None, "ticks_per_s": 1.0 / per_tick,
+        "us_per_tick": per_tick * 1e6, "bytes_per_particle": memory_bytes(sim) / max(1, n),
+        "split_us": {k: round(v * 1e6, 2) for k, v in split.items()},
+    }
+    if extra:
+        row.update(extra)
+    return row
+
+
+def bench_lattice(threads):
+    sim = scenes.bonded_lattice(parallel=threads > 1)
+    return [time_sim("bonded lattice 1e5", sim, threads, ticks=20)]
+
+
+def bench_membrane(threads):
+    sim = scenes.membrane(parallel=threads > 1)
+    return [time_sim("membrane 1000 duals", sim, threads, ticks=500)]
+
+
+def bench_network(threads):
+    sim = scenes.network_alone()
+    return [time_sim("network 10-50-50-10", sim, threads, ticks=500, n_particles=0)]
+
+
+def bench_small(threads):
+    if threads > 1:
+        return []
+    sim = scenes.small_scene()
+    return [time_sim("100-particle scene", sim, threads, ticks=2000)]
+
+
+CASES = {"lattice": bench_lattice, "membrane": bench_membrane, "network": bench_network, "small": bench_small}
+QUICK = ["sph15k", "tube_tiny", "tube_laptop"]
+
+
+def register_optional():
+    """Scenes that need the SPH and flagship modules register themselves if present."""
+    try:
+        import bench_sph  # noqa: F401
+
+        CASES.update(bench_sph.CASES)
+    except ImportError:
+        pass
+    try:
+        import bench_tube  # noqa: F401
+
+        CASES.update(bench_tube.CASES)
+    except ImportError:
+        pass
+
+
+def print_table(rows):
+    hdr = f"{'scene':<34} {'code':<6} {'thr':>3} {'particles':>9} {'neigh':>6} {'p-steps/s':>11} {'us/tick':>10} {'B/part':>7}"
+    print(hdr)
+    print("-" * len(hdr))
+    for r in rows:
+        ps = r.get("particle_steps_per_s")
+        print(f"{r['scene']:<34} {r['code']:<6} {r['threads']:>3} {r['n_particles']:>9} {r.get('neighbours', 0):>6} "
+              f"{(f'{ps:.3g}' if ps else '-'):>11} {r.get('us_per_tick', float('nan')):>10.1f} {r.get('bytes_per_particle', 0):>7.0f}")
+        if "split_us" in r:
+            parts = ", ".join(f"{k} {v:g}" for k, v in r["split_us"].items() if v >= 0.05 and k != "total")
+            print(f"{'':<34} split (us/tick): {parts}")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true", help="only the 15k SPH box and the tiny/laptop tubes")
+    ap.add_argument("--only", nargs="*", default=None, help="case names to run")
+    ap.add_argument("--threads", nargs="*", type=int, default=[1, 2], help="thread counts (default 1 2)")
+    ap.add_argument("--lammps", action="store_true", help="also run LAMMPS side by side (needs the lammps package)")
+    ap.add_argument("--out", default=str(HERE / "latest.json"), help="where to write the rows (default benchmarks/latest.json)")
+    args = ap.parse_args(argv)
+    register_optional()
+    names = args.only or (QUICK if args.quick else list(CASES))
+    unknown = [n for n in names if n not in CASES]
+    if unknown:
+        ap.error(f"unknown cases {unknown}; available: {sorted(CASES)}")
+    rows = []
+    t0 = time.time()
+    for name in names:
+        for th in args.threads:
+            got = set_threads(th)
+            for r in CASES[name](got):
+                rows.append(r)
+                print_table([r])
+                sys.stdout.flush()
+    if args.lammps:
+        try:
+            import bench_lammps
+
+            rows += bench_lammps.run(names, args.threads, rows)
+        except ImportError as exc:
+            print(f"LAMMPS comparison skipped: {exc}")
+    print()
+    print_table(rows)
+    doc = {"machine": machine(), "date": time.strftime("%Y-%m-%d %H:%M"), "wall_s": round(time.time() - t0, 1), "rows": rows}
+    Path(args.out).write_text(json.dumps(doc, indent=1))
+    print(f"\nwrote {args.out} ({len(rows)} rows, {doc['wall_s']} s)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,90 @@
+"""Where the time of a tick goes: the tick skeleton replayed with a timer around each part."""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+
+def profile(sim, n_ticks: int = 100) -> dict:
+    """Run ``n_ticks`` ticks of ``sim`` timing each part; return seconds per tick by part.
+
+    Keys: ``network``, ``updates`` (both stages), ``neighbours``, ``zero``, one
+    key per edge set (``edge <key>``), ``hooks``, ``total`` (the same ticks
+    run by ``sim.step`` without timers) and ``python`` (``total`` minus the
+    sum of the parts: interpreter and dispatch overhead of the tick).
+    """
+    clock = time.perf_counter
+    parts: dict[str, float] = {"network": 0.0, "updates": 0.0, "neighbours": 0.0, "zero": 0.0, "hooks": 0.0}
+    edge_names = [f"edge {ce.es.key}" for ce in sim.edges]
+    for k in edge_names:
+        parts[k] = 0.0
+    k_neuron = sim.clocks.get("neuron")
+    for _ in range(n_ticks):
+        t = sim.tick
+        t0 = clock()
+        for h in sim.hooks:
+            if h.at == "pre_tick" and t % h.every == 0:
+                h.fn(sim)
+        t1 = clock()
+        parts["hooks"] += t1 - t0
+        if k_neuron is not None and t % k_neuron == 0:
+            if sim.network_runner is not None:
+                sim.network_runner()
+            t2 = clock()
+            parts["network"] += t2 - t1
+            for h in sim.hooks:
+                if h.at == "neuron" and (t // k_neuron) % h.every == 0:
+                    h.fn(sim)
+            parts["hooks"] += clock() - t2
+        t0 = clock()
+        for c in sim._stage1:
+            c()
+        t1 = clock()
+        for nl, xd, xs, lo, L, per in sim._nl_args:
+            nl.update(xd, xs, lo, L, per)
+        t2 = clock()
+        for a in sim._zero:
+            a.fill(0.0)
+        t3 = clock()
+        parts["updates"] += t1 - t0
+        parts["neighbours"] += t2 - t1
+        parts["zero"] += t3 - t2
+        for name, ce in zip(edge_names, sim.edges):
+            ta = clock()
+            for c in ce.calls:
+                c()
+            parts[name] += clock() - ta
+        t0 = clock()
+        for c in sim._stage2:
+            c()
+        parts["updates"] += clock() - t0
+        sim.tick = t + 1
+        t0 = clock()
+        for h in sim.hooks:
+            if h.at == "post_tick" and t % h.every == 0:
+                h.fn(sim)
+        parts["hooks"] += clock() - t0
+    out = {k: v / n_ticks for k, v in parts.items()}
+    t0 = clock()
+    sim.run(n_ticks)
+    out["total"] = (clock() - t0) / n_ticks
+    out["python"] = max(0.0, out["total"] - sum(v for k, v in out.items() if k != "total"))
+    return out
+
+
+def memory_bytes(sim) -> int:
+    """Bytes held by the scene's fields, neighbour lists and bond lists."""
+    total = 0
+    for ns in sim.graph.nodes.values():
+        total += sum(a.nbytes for a in ns.fields.values())
+    for nl in sim.nlists.values():
+        for a in (nl.offsets, nl.indices, getattr(nl, "_x_dst0", None), getattr(nl, "_x_src0", None)):
+            if isinstance(a, np.ndarray):
+                total += a.nbytes
+    for ce in sim.edges:
+        for dr in ce.directions:
+            for a in (dr.offsets, dr.indices) + tuple(dr.ef):
+                if isinstance(a, np.ndarray):
+                    total += a.nbytes
+    return total
