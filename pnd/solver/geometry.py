@@ -17,7 +17,9 @@ def min_image(d, length, periodic):
 
     ``length`` is the box length along the axis (m); ``periodic`` is 0 or 1.
     """
-    if periodic:
+    # the branch is rarely taken (most pairs are within half a box of each
+    # other even in unwrapped coordinates) and saves a division per component
+    if periodic and (d > 0.5 * length or d < -0.5 * length):
         d -= length * np.floor(d / length + 0.5)
     return d
 

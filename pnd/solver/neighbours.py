@@ -465,9 +465,25 @@ class NeighbourList:
             return True
         return bool(x_src.shape[0] and _max_disp2(x_src, self._x_src0, length, periodic) > lim2)
 
-    def update(self, x_dst, x_src, lo, length, periodic) -> bool:
-        """Rebuild the list (radius ``rcut + skin``, m) if needed; return True if it was rebuilt."""
-        if not self.needs_rebuild(x_dst, x_src, length, periodic):
+    def stale(self, x_dst, x_src, length, periodic) -> bool:
+        """The per-tick check of a scheduler whose box and set sizes are fixed.
+
+        True if never built or a particle moved more than ``skin/2`` (m).
+        Skips the argument normalisation of :meth:`needs_rebuild` (a few
+        microseconds per call, which dominate small scenes).
+        """
+        if self.offsets is None:
+            return True
+        lim2 = (0.5 * self.skin) ** 2
+        if x_dst.shape[0] and _max_disp2(x_dst, self._x_dst0, length, periodic) > lim2:
+            return True
+        if self._x_src0 is self._x_dst0:
+            return False
+        return bool(x_src.shape[0] and _max_disp2(x_src, self._x_src0, length, periodic) > lim2)
+
+    def update(self, x_dst, x_src, lo, length, periodic, force=False) -> bool:
+        """Rebuild the list (radius ``rcut + skin``, m) if needed (or ``force``); return True if rebuilt."""
+        if not force and not self.needs_rebuild(x_dst, x_src, length, periodic):
             return False
         self.offsets, self.indices = build_csr(x_dst, x_src, lo, length, periodic,
                                                self.rcut + self.skin, self.same, self.parallel)

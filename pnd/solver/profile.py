@@ -42,7 +42,8 @@ def profile(sim, n_ticks: int = 100) -> dict:
             c()
         t1 = clock()
         for nl, xd, xs, lo, L, per in sim._nl_args:
-            nl.update(xd, xs, lo, L, per)
+            if nl.stale(xd, xs, L, per):
+                nl.update(xd, xs, lo, L, per, force=True)
         t2 = clock()
         for a in sim._zero:
             a.fill(0.0)

@@ -224,8 +224,7 @@ class Simulation:
         Call it after editing positions or other state by hand (e.g. an episode reset).
         """
         for nl, xd, xs, lo, L, per in self._nl_args:
-            nl.offsets = None
-            nl.update(xd, xs, lo, L, per)
+            nl.update(xd, xs, lo, L, per, force=True)
         self._forces()
 
     def forward(self) -> None:
@@ -251,7 +250,8 @@ class Simulation:
         for c in self._stage1:
             c()
         for nl, xd, xs, lo, L, per in self._nl_args:
-            nl.update(xd, xs, lo, L, per)
+            if nl.stale(xd, xs, L, per):
+                nl.update(xd, xs, lo, L, per, force=True)
         for a in self._zero:
             a.fill(0.0)
         for c in self._edge_calls:
