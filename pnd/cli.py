@@ -1,0 +1,135 @@
+"""The ``pnd`` command.
+
+    pnd info peristalsis --preset tiny      # plan, node and edge counts, stable dt of a scene
+    pnd info my_scene.py                    # a file whose build() returns a Graph or a Simulation
+    pnd train --preset tiny --episodes 300  # the flagship (same options as examples/peristalsis.py)
+    pnd evaluate runs/tiny --seeds 3
+    pnd render runs/tiny
+    pnd validate poiseuille                 # a validation case from examples/validation/
+    pnd validate --list
+
+Every subcommand has ``--help``.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import sys
+from pathlib import Path
+
+FLAGSHIP = ("train", "evaluate", "render")
+
+
+def _validation_dir() -> Path:
+    return Path(__file__).resolve().parents[1] / "examples" / "validation"
+
+
+def _load_file(path: Path):
+    spec = importlib.util.spec_from_file_location(path.stem, path)
+    if spec is None or spec.loader is None:
+        raise SystemExit(f"pnd: cannot load {path}")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _scene_sim(name: str, preset: str | None, seed: int):
+    import pnd
+
+    if name.endswith(".py"):
+        path = Path(name)
+        if not path.is_file():
+            raise SystemExit(f"pnd info: no file {path}")
+        mod = _load_file(path)
+        if not hasattr(mod, "build"):
+            raise SystemExit(f"pnd info: {path} has no build() function")
+        obj = mod.build()
+        if isinstance(obj, tuple):
+            obj = obj[0]
+    elif name == "peristalsis":
+        from pnd.scenes import peristalsis
+
+        obj = peristalsis.build(preset or "laptop", seed=seed)
+    else:
+        raise SystemExit(f"pnd info: unknown scene {name!r}; give 'peristalsis' or a .py file with build()")
+    if hasattr(obj, "sim"):
+        return obj.graph if hasattr(obj, "graph") else obj.sim.graph, obj.sim
+    if isinstance(obj, pnd.Simulation):
+        return obj.graph, obj
+    if isinstance(obj, pnd.Graph):
+        return obj, None
+    raise SystemExit(f"pnd info: build() returned {type(obj).__name__}, expected a Graph, a Simulation or a scene")
+
+
+def cmd_info(args) -> int:
+    import pnd
+
+    graph, sim = _scene_sim(args.scene, args.preset, args.seed)
+    print(graph)
+    if sim is None:
+        from pnd.solver.stability import stable_dt
+
+        print(stable_dt(graph))
+        return 0
+    print(sim.plan)
+    print(sim.stable_dt())
+    n = sum(ns.n for ns in graph.nodes.values())
+    print(f"nodes: {n} in {len(graph.nodes)} sets; edge sets: {len(graph.edges)}; dt = {sim.dt:g} s")
+    return 0
+
+
+def cmd_validate(args) -> int:
+    vdir = _validation_dir()
+    cases = sorted(p.stem for p in vdir.glob("*.py") if not p.stem.startswith("_"))
+    if args.list or not args.case:
+        print("validation cases:", ", ".join(cases))
+        return 0
+    if args.case not in cases:
+        print(f"pnd validate: unknown case {args.case!r}; choose one of {cases}", file=sys.stderr)
+        return 2
+    mod = _load_file(vdir / f"{args.case}.py")
+    if hasattr(mod, "main"):
+        return int(mod.main(args.rest) or 0)
+    res = mod.run()
+    for k, v in res.items():
+        print(f"{k}: {v}")
+    return 0
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in FLAGSHIP:
+        from pnd.scenes.peristalsis.cli import main as flagship_main
+
+        return int(flagship_main(argv) or 0)
+    ap = argparse.ArgumentParser(prog="pnd", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd")
+    p = sub.add_parser("info", help="print a scene's plan, counts and stable dt")
+    p.add_argument("scene", help="'peristalsis' or a .py file with build()")
+    p.add_argument("--preset", default=None, help="flagship preset (paper, laptop, tiny; default laptop)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the scene (default 0)")
+    p.set_defaults(fn=cmd_info)
+    p = sub.add_parser("validate", help="run a validation case from examples/validation/")
+    p.add_argument("case", nargs="?", help="case name (see --list)")
+    p.add_argument("--list", action="store_true", help="list the cases")
+    p.add_argument("rest", nargs=argparse.REMAINDER, help="options passed to the case")
+    p.set_defaults(fn=cmd_validate)
+    for name in FLAGSHIP:
+        sub.add_parser(name, help=f"flagship: {name} (see 'pnd {name} --help')", add_help=False)
+    args = ap.parse_args(argv)
+    if not getattr(args, "fn", None):
+        ap.print_help()
+        return 0
+    try:
+        return args.fn(args)
+    except Exception as exc:  # a clear one-line error, not a deep traceback
+        from pnd.errors import PndError
+
+        if isinstance(exc, PndError):
+            print(f"pnd {args.cmd}: {exc}", file=sys.stderr)
+            return 2
+        raise
+
+
+if __name__ == "__main__":
+    sys.exit(main())
