@@ -105,9 +105,9 @@ def _check_positive(where: str, **values):
             raise ValueError(f"{where}: {k} must be a positive finite number, got {v!r}")
 
 
-def _sph_pair_lines(density: str, rho0: float, c0: float, mu: float, h: float, types: str = "* *",
-                    viscosity: str = "morris", alpha: float | None = None) -> list[str]:
-    """pair_style / pair_coeff lines of the SPH fluid (without hybrid for other types)."""
+def _sph_pair_parts(density: str, rho0: float, c0: float, mu: float, h: float, types: str = "* *",
+                    viscosity: str = "morris", alpha: float | None = None):
+    """SPH fluid pair styles: ``(sub-style words, [(sub-style, "pair_coeff arguments")])``."""
     if density not in ("continuity", "summation"):
         raise ValueError(f"density must be 'continuity' or 'summation', got {density!r}")
     if viscosity == "morris":
@@ -119,10 +119,18 @@ def _sph_pair_lines(density: str, rho0: float, c0: float, mu: float, h: float, t
     else:
         raise ValueError(f"viscosity must be 'morris' or 'monaghan', got {viscosity!r}")
     if density == "summation":
-        return [f"pair_style      hybrid/overlay sph/rhosum 1 {style}",
-                f"pair_coeff      {types} sph/rhosum {_g(h)}",
-                f"pair_coeff      {types} {style} {coeff}"]
-    return [f"pair_style      {style}", f"pair_coeff      {types} {coeff}"]
+        return ["sph/rhosum 1", style], [("sph/rhosum", f"{types} {_g(h)}"), (style, f"{types} {coeff}")]
+    return [style], [(style, f"{types} {coeff}")]
+
+
+def _sph_pair_lines(density, rho0, c0, mu, h, types="* *", viscosity="morris", alpha=None) -> list[str]:
+    """pair_style / pair_coeff lines of an SPH-only deck."""
+    styles, coeffs = _sph_pair_parts(density, rho0, c0, mu, h, types, viscosity, alpha)
+    if len(styles) == 1:
+        return [f"pair_style      {styles[0]}", f"pair_coeff      {coeffs[0][1]}"]
+    return ([f"pair_style      hybrid/overlay {' '.join(styles)}"]
+            + [f"pair_coeff      {c.split(None, 2)[0]} {c.split(None, 2)[1]} {st} {c.split(None, 2)[2]}"
+               for st, c in coeffs])
 
 
 def sph_box(n: int | str = 13, *, dx: float = 6e-3, h: float = 9e-3, rho0: float = 1000.0, c0: float = 1.0,
@@ -155,7 +163,7 @@ def sph_box(n: int | str = 13, *, dx: float = 6e-3, h: float = 9e-3, rho0: float
     L = n * dx
     mass = rho0 * dx ** 3
     N = n ** 3
-    thermo = int(thermo) if thermo else max(1, steps // 10)
+    thermo = int(thermo) if thermo else max(1, steps)  # default: first and last step only (no output cost)
     lines = [
         f"# pnd benchmark: periodic SPH box, {n}^3 = {N} particles, dx = {dx} m, h = {h} m",
         f"# rho0 = {rho0} kg/m^3, c0 = {c0} m/s, Morris mu = {mu} Pa s, dt = {dt} s, density by {density}",
@@ -231,10 +239,34 @@ def shear_wave(n: int | str = 13, *, U: float = 1e-3, t_end: float = 0.5, dt: fl
 
 
 def shear_wave_theory(params: dict) -> dict:
-    """Continuum decay of the shear wave of an SPH box's ``params``: ``nu`` (m^2/s), ``k`` (1/m), rates (1/s)."""
+    """Decay of the shear wave of an SPH box's ``params``: ``nu`` (m^2/s), ``k`` (1/m), rates (1/s).
+
+    ``amp_rate_theory = nu k^2`` is the continuum rate; ``amp_rate_lattice``
+    the initial rate of the Morris term summed exactly over the undistorted
+    simple cubic lattice (Lucy kernel, ``rho = rho0``)::
+
+        gamma = -2 nu dx^3 sum_j F(r_j) (1 - cos(k y_j)),   F = (1/r) dW/dr
+
+    (for ``h = 1.5 dx`` and small ``k``: ``0.820 nu k^2``; the SPH sum
+    under-resolves the Laplacian).  Both LAMMPS and pnd should give the
+    lattice rate at early times; it drifts slowly as the lattice shears.
+    """
     nu = params["mu"] / params["rho0"]
     k = 2.0 * math.pi / params["L"]
-    return dict(nu=nu, k=k, amp_rate_theory=nu * k * k, ke_rate_theory=2.0 * nu * k * k)
+    lat = morris_lattice_rate(params["dx"], params["h"], nu, k)
+    return dict(nu=nu, k=k, amp_rate_theory=nu * k * k, ke_rate_theory=2.0 * nu * k * k,
+                amp_rate_lattice=lat, nu_lattice_over_nu=lat / (nu * k * k))
+
+
+def morris_lattice_rate(dx: float, h: float, nu: float, k: float) -> float:
+    """Initial decay rate (1/s) of ``u_x = U sin(k y)`` under the Morris term on a simple cubic lattice (Lucy, 3D)."""
+    m = int(math.ceil(h / dx))
+    g = np.arange(-m, m + 1) * dx
+    X, Y, Z = np.meshgrid(g, g, g, indexing="ij")
+    r = np.sqrt(X * X + Y * Y + Z * Z)
+    sel = (r > 0) & (r < h)
+    F = -315.0 / (4.0 * math.pi * h ** 7) * (h - r[sel]) ** 2  # (1/r) dW/dr of Lucy 3D (1/m^5)
+    return float(-2.0 * nu * dx ** 3 * np.sum(F * (1.0 - np.cos(k * Y[sel]))))
 
 
 def bonded_lattice(shape=(46, 46, 46), *, spacing: float = 6e-3, k_bond: float = 9e-2, k_tether: float = 5e-4,
@@ -258,7 +290,7 @@ def bonded_lattice(shape=(46, 46, 46), *, spacing: float = 6e-3, k_bond: float =
     _check_positive("bonded_lattice", spacing=spacing, k_bond=k_bond, k_tether=k_tether, mass=mass, dt=dt)
     N = int(np.prod(shape))
     steps = int(steps)
-    thermo = int(thermo) if thermo else max(1, steps // 10)
+    thermo = int(thermo) if thermo else max(1, steps)  # default: first and last step only (no output cost)
     nx, ny, nz = shape
     lo, hi = 0.9 * spacing, 1.1 * spacing
     lines = [
@@ -285,9 +317,9 @@ def bonded_lattice(shape=(46, 46, 46), *, spacing: float = 6e-3, k_bond: float =
         f"comm_modify     cutoff {_g(1.5 * spacing + skin)}",
         f"neighbor        {_g(skin)} bin",
         "neigh_modify    every 1 delay 0 check yes",
+        f"displace_atoms  all random {_g(jitter)} {_g(jitter)} {_g(jitter)} {int(seed)} units box",
         f"fix             tether all spring/self {_g(k_tether)}",
         "fix_modify      tether energy yes",
-        f"displace_atoms  all random {_g(jitter)} {_g(jitter)} {_g(jitter)} {int(seed)} units box",
         "fix             integrate all nve",
         f"timestep        {_g(dt)}",
         "compute         ke all ke",
@@ -304,13 +336,14 @@ def bonded_lattice(shape=(46, 46, 46), *, spacing: float = 6e-3, k_bond: float =
 # -- membrane tube + fluid ---------------------------------------------------------------
 
 def write_data_file(box_lo, box_hi, fluid_x, membrane_x, bonds, *, sections=None, rho0: float = 1000.0,
-                    fluid_mass: float = 0.216, membrane_mass: float = 2.5e-4) -> str:
+                    fluid_mass: float = 0.216, membrane_mass: float = 2.5e-4, bond_types=None) -> str:
     """A LAMMPS data file (``atom_style hybrid bond sph``) of a fluid + membrane scene.
 
     Atom type 1 = fluid (ids ``1..Nf``, molecule 0), type 2 = membrane (ids
     ``Nf+1..``, molecule = section + 1, so that ``group secK molecule K+1``
     selects section ``K``; ``sections`` is one int per membrane particle,
     default 0).  ``bonds`` are index pairs into ``membrane_x`` (0-based).
+    ``bond_types``: one 1-based type per bond (default all 1).
     Atoms line: ``id type x y z molecule rho esph cv``.
     """
     fx = np.asarray(fluid_x, dtype=float).reshape(-1, 3)
@@ -324,21 +357,25 @@ def write_data_file(box_lo, box_hi, fluid_x, membrane_x, bonds, *, sections=None
         raise ValueError("bonds must be pairs of distinct membrane indices in [0, n_membrane)")
     lo = np.asarray(box_lo, dtype=float)
     hi = np.asarray(box_hi, dtype=float)
+    bt = np.ones(len(b), dtype=np.int64) if bond_types is None else np.asarray(bond_types, dtype=np.int64)
+    if len(bt) != len(b) or (len(bt) and bt.min() < 1):
+        raise ValueError("bond_types must hold one type >= 1 per bond")
+    n_bt = int(bt.max()) if len(bt) else 1
     out = ["LAMMPS data file (pnd benchmark: membrane tube + fluid)", "",
-           f"{nf + nm} atoms", f"{len(b)} bonds", "2 atom types", "1 bond types", ""]
+           f"{nf + nm} atoms", f"{len(b)} bonds", "2 atom types", f"{n_bt} bond types", ""]
     for c, ax in enumerate("xyz"):
-        out.append(f"{lo[c]!r} {hi[c]!r} {ax}lo {ax}hi")
+        out.append(f"{_g(lo[c])} {_g(hi[c])} {ax}lo {ax}hi")
     out += ["", "Masses", "", f"1 {float(fluid_mass)!r}", f"2 {float(membrane_mass)!r}", "",
             "Atoms # hybrid", ""]
     r0 = repr(float(rho0))
-    for i, p in enumerate(fx):
+    for i, p in enumerate(fx.tolist()):
         out.append(f"{i + 1} 1 {p[0]!r} {p[1]!r} {p[2]!r} 0 {r0} 0.0 1.0")
-    for i, p in enumerate(mx):
+    for i, p in enumerate(mx.tolist()):
         out.append(f"{nf + i + 1} 2 {p[0]!r} {p[1]!r} {p[2]!r} {int(sec[i]) + 1} {r0} 0.0 1.0")
     if len(b):
         out += ["", "Bonds", ""]
         for k, (i, j) in enumerate(b):
-            out.append(f"{k + 1} 1 {nf + int(i) + 1} {nf + int(j) + 1}")
+            out.append(f"{k + 1} {int(bt[k])} {nf + int(i) + 1} {nf + int(j) + 1}")
     return "\n".join(out) + "\n"
 
 
@@ -384,13 +421,14 @@ def membrane_fluid(fluid_x, membrane_x, bonds, box_lo, box_hi, *, periodic=(True
     if len(periodic) != 3:
         raise ValueError("periodic must have 3 flags")
     steps = int(steps)
-    thermo = int(thermo) if thermo else max(1, steps // 10)
+    thermo = int(thermo) if thermo else max(1, steps)  # default: first and last step only (no output cost)
     data_name = f"data.{name}"
+    lengths = _bond_lengths(mx, bonds, hi - lo, periodic)
+    r0s, btypes = _length_types(lengths)
+    r0 = float(lengths.max()) if len(lengths) else 0.0
     data = write_data_file(lo, hi, fx, mx, bonds, sections=sections, rho0=rho0, fluid_mass=fluid_mass,
-                           membrane_mass=membrane_mass)
-    sph = _sph_pair_lines(density, rho0, c0, mu, h, types="1 1", viscosity=viscosity, alpha=alpha)
-    # turn the fluid-only pair lines into a hybrid/overlay with soft between fluid and membrane
-    sub = sph[0].split(None, 1)[1].replace("hybrid/overlay ", "")
+                           membrane_mass=membrane_mass, bond_types=btypes)
+    styles, coeffs = _sph_pair_parts(density, rho0, c0, mu, h, types="1 1", viscosity=viscosity, alpha=alpha)
     cut = max(h, r_rep)
     lines = [
         f"# pnd benchmark: membrane tube ({nm} particles) + SPH fluid ({nf} particles)",
@@ -402,15 +440,16 @@ def membrane_fluid(fluid_x, membrane_x, bonds, box_lo, box_hi, *, periodic=(True
         "atom_modify     map array",
         "comm_modify     vel yes",
         f"read_data       {data_name}",
-        f"pair_style      hybrid/overlay {sub} soft {_g(cut)}",
-        *sph[1:],
+        f"pair_style      hybrid/overlay {' '.join(styles)} soft {_g(cut)}",
+        *[f"pair_coeff      1 1 {st} {c[4:]}" for st, c in coeffs],
         f"pair_coeff      1 2 soft {_g(A_rep)} {_g(r_rep)}",
         "pair_coeff      2 2 none",
         "bond_style      harmonic",
-        f"bond_coeff      1 {_g(k_bond / 2.0)} {_g(_mean_bond_length(mx, bonds, hi - lo, periodic))}",
+        *[f"bond_coeff      {t + 1} {_g(k_bond / 2.0)} {_g(r)}" for t, r in enumerate(r0s)],
         "special_bonds   lj/coul 0.0 1.0 1.0",
         f"neighbor        {_g(skin * cut)} bin",
         "neigh_modify    every 1 delay 0 check yes",
+        f"comm_modify     cutoff {_g(max(cut * (1.0 + skin), 2.5 * r0))}",
         "group           fluid type 1",
         "group           membrane type 2",
         "fix             fluid fluid sph",
@@ -443,27 +482,46 @@ def membrane_fluid(fluid_x, membrane_x, bonds, box_lo, box_hi, *, periodic=(True
     ]
     params = dict(n_fluid=nf, n_membrane=nm, h=h, rho0=rho0, c0=c0, mu=mu, viscosity=viscosity, alpha=alpha,
                   density=density, fluid_mass=fluid_mass, membrane_mass=membrane_mass, k_bond=k_bond,
-                  k_tether=k_tether, f0=f0, A_rep=A_rep, r_rep=r_rep, dt=dt, active=tuple(active))
+                  k_tether=k_tether, f0=f0, A_rep=A_rep, r_rep=r_rep, bond_r0=list(r0s), dt=dt,
+                  active=tuple(active))
     return Deck(name, "\n".join(lines) + "\n", nf + nm, params, {data_name: data}, steps)
 
 
-def _mean_bond_length(x, bonds, L, periodic) -> float:
-    """Mean minimum-image length of ``bonds`` (the rest length r0 of the membrane's bonds)."""
+def _bond_lengths(x, bonds, L, periodic):
+    """Minimum-image lengths of ``bonds`` (m)."""
     b = np.asarray(bonds, dtype=np.int64).reshape(-1, 2)
-    if not len(b):
-        return 1.0
     d = x[b[:, 0]] - x[b[:, 1]]
     for c in range(3):
         if periodic[c]:
             d[:, c] -= L[c] * np.round(d[:, c] / L[c])
-    return float(np.linalg.norm(d, axis=1).mean())
+    return np.linalg.norm(d, axis=1)
+
+
+def _length_types(lengths, rel: float = 1e-9, max_types: int = 1000):
+    """Rest lengths of pnd's bonds (their initial lengths) as LAMMPS bond types.
+
+    Bonds whose lengths agree to ``rel`` share one type; returns ``(r0 per
+    type, 1-based type per bond)``.  More than ``max_types`` distinct lengths
+    fall back to one type at the mean length (noted in the deck's params).
+    """
+    if not len(lengths):
+        return [1.0], np.ones(0, dtype=np.int64)
+    scale = float(lengths.max())
+    key = np.round(lengths / (rel * scale)).astype(np.int64)
+    uniq, inv = np.unique(key, return_inverse=True)
+    if len(uniq) > max_types:
+        return [float(lengths.mean())], np.ones(len(lengths), dtype=np.int64)
+    r0s = [float(lengths[inv == t].mean()) for t in range(len(uniq))]
+    return r0s, inv.astype(np.int64) + 1
 
 
 def tube_scene(n_around: int = 25, n_along: int = 40, radius: float = 0.025, length: float = 0.24,
                fluid_spacing: float = 6e-3, gap: float = 4.5e-3):
     """Positions of a small standalone tube + fluid test scene (no pnd needed).
 
-    Returns ``(fluid_x, membrane_x, bonds, sections, box_lo, box_hi)``: a ring
+    Returns a dict with ``fluid_x``, ``membrane_x``, ``bonds``, ``sections``,
+    ``box_lo``, ``box_hi`` and ``fluid_spacing`` (keyword arguments of
+    :func:`membrane_fluid`; pass it as ``membrane_fluid(**tube_scene())``): a ring
     lattice along x (``n_along`` rings of ``n_around``, periodic along x,
     bonds around each ring and between neighbouring rings, 10 sections) and
     fluid on a cubic lattice inside ``radius - gap``.  The lead's flagship
@@ -495,4 +553,5 @@ def tube_scene(n_around: int = 25, n_along: int = 40, radius: float = 0.025, len
                     fx.append(((i + 0.5) * length / nxf, c[1] + y, c[2] + z))
     box_lo = (0.0, 0.0, 0.0)
     box_hi = (length, 2 * c[1], 2 * c[2])
-    return np.array(fx), mx, np.array(bonds), sections, box_lo, box_hi
+    return dict(fluid_x=np.array(fx), membrane_x=mx, bonds=np.array(bonds), sections=sections,
+                box_lo=box_lo, box_hi=box_hi, fluid_spacing=fluid_spacing)
