@@ -4,7 +4,7 @@
 pyvista; kernels compile on first use.
 """
 from pnd.box import Box
-from pnd.edges import Dense, Drive, EdgeKind, Hooke, Tether
+from pnd.edges import BodyForce, Dense, Drive, EdgeKind, Hooke, Repulsion, Tether
 from pnd.errors import GraphError, PlanError, PndError, RunError, StabilityError
 from pnd.field import Field
 from pnd.graph import EdgeSet, Graph
@@ -19,6 +19,18 @@ __version__ = "0.1.0"
 __all__ = [
     "Box", "PeriodicBox", "Graph", "EdgeSet", "Simulation", "Field",
     "NodeKind", "NodeSet", "NodeRef", "Fluid", "Solid", "Wall", "Dual", "Neuron",
-    "EdgeKind", "Hooke", "Tether", "Drive", "Dense",
+    "EdgeKind", "Hooke", "Tether", "Drive", "Dense", "Repulsion", "BodyForce",
     "Guards", "PndError", "GraphError", "PlanError", "StabilityError", "RunError",
 ]
+
+
+_LAZY = ("sph", "heat", "learn", "io", "viz", "scenes", "testing")
+
+
+def __getattr__(name):
+    # subpackages load on first use, so `import pnd` stays cheap (no torch, pyvista, heat kernels)
+    if name in _LAZY:
+        import importlib
+
+        return importlib.import_module(f"pnd.{name}")
+    raise AttributeError(f"module 'pnd' has no attribute {name!r}")

@@ -53,8 +53,8 @@ class BodyForce(EdgeKind):
     connectivity = "self"
     dst_reads = ("x", "m")
     writes = ("f",)
-    node = _body_node
-    energy_node = _body_energy
+    node = staticmethod(_body_node)   # not a bound method: one compiled loop for every instance
+    energy_node = staticmethod(_body_energy)
 
     def __init__(self, g):
         try:
@@ -71,6 +71,20 @@ class BodyForce(EdgeKind):
         for name in ("x", "m", "f"):
             if name not in dst.set.fields:
                 raise GraphError(f"BodyForce: node set {dst.label!r} ({dst.set.kind.name}) has no {name!r}")
+
+    def limits(self, edgeset, ctx):
+        """The "body force" criterion ``dt <= 0.25 sqrt(h / |g|)`` (s), with ``h`` the smallest cutoff of
+        the radius edges touching the set (no limit without one: free fall is exact under Verlet)."""
+        from pnd.solver.stability import SAFETY, Limit
+
+        ns = edgeset.dst.set
+        h = ctx.length_scale(ns)
+        a = float(np.sqrt(np.dot(self.g, self.g)))
+        if h is None or a == 0.0:
+            return []
+        safety = SAFETY.get("body force", 0.25)
+        dt = safety * float(np.sqrt(h / a))
+        return [Limit("body force", dt, ns.name, f"sqrt(h / |g|) with h = {h:.4g} m, |g| = {a:.4g} m/s^2, safety {safety}")]
 
     def params(self):
         return tuple(float(v) for v in self.g)

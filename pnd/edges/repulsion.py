@@ -60,8 +60,8 @@ class Repulsion(EdgeKind):
     connectivity = "radius"
     writes = ("f",)
     symmetric = True
-    pair = _repulsion_pair
-    energy_pair = _repulsion_energy
+    pair = staticmethod(_repulsion_pair)   # staticmethod: a plain attribute would make a new bound method per instance, and the loop cache (keyed by the function) would recompile for every edge set
+    energy_pair = staticmethod(_repulsion_energy)
 
     def __init__(self, A, r0):
         self.A = positive("Repulsion", "A", A, "J", allow_zero=True)

@@ -6,6 +6,12 @@ import numpy as np
 from pnd.solver.loops import csr_from_pairs, csr_loop, node_loop
 
 
+def _plain(fn):
+    """The function itself: a dispatcher stored as a class attribute reads back as a new
+    bound method per instance, which would defeat the loop cache (a recompile per edge set)."""
+    return getattr(fn, "__func__", fn)
+
+
 class Direction:
     """One destination-major pass of an edge set: ``dst`` receives from ``src``."""
 
@@ -75,7 +81,7 @@ class CompiledEdge:
             ns = self.es.dst.set
             dst = tuple(ns.fields[f] for f in law.dst_reads)
             acc = tuple(ns.fields[f] for f in tuple(law.writes) + tuple(law.sets))
-            loop = node_loop(law.node, self.parallel)
+            loop = node_loop(_plain(law.node), self.parallel)
             idx, L, per, ef, p = self.idx, self.L, self.per, self.ef, self.p
             self.calls.append(lambda: loop(idx, L, per, dst, ef, p, acc))
             return
@@ -85,7 +91,7 @@ class CompiledEdge:
     def _bind_direction(self, dr, fn, acc_names, acc=None):
         law = self.es.law
         s, d = dr.src, dr.dst
-        loop = csr_loop(fn, self.dim, self.parallel, bool(law.include_self and s is d))
+        loop = csr_loop(_plain(fn), self.dim, self.parallel, bool(law.include_self and s is d))
         xs, xd = s.fields["x"], d.fields["x"]
         src = tuple(s.fields[f] for f in law.src_reads)
         dst = tuple(d.fields[f] for f in law.dst_reads)
@@ -107,7 +113,7 @@ class CompiledEdge:
             ns = self.es.dst.set
             e = np.zeros(ns.n)
             dst = tuple(ns.fields[f] for f in law.dst_reads)
-            node_loop(law.energy_node, False)(self.idx, self.L, self.per, dst, self.ef, self.p, (e,))
+            node_loop(_plain(law.energy_node), False)(self.idx, self.L, self.per, dst, self.ef, self.p, (e,))
             return float(e.sum())
         if law.energy_pair is None:
             return float("nan")

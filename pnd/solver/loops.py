@@ -8,6 +8,13 @@ shape serves both) or over a node subset.  Loops are made once per
 Per-pair functions are compiled with ``inline="always"``: letting LLVM decide
 made the generic loop up to 2.6x slower than a hand-written one; inlined it is
 within a few per cent (docs/performance.md).
+
+Every loop is compiled with ``parallel=True``, also the "serial" one: numba's
+parfor lowering passes the arrays of the field tuples into the loop body as
+plain arguments, while a plain ``njit`` loop kept reference-count calls on
+every tuple access in the hot loop (1.5x slower on the fused SPH pass).  The
+serial variant runs the same loop with one thread (about 1 us of overhead per
+call, against 2 us and more to wake a second thread for a small pass).
 """
 from __future__ import annotations
 
@@ -51,7 +58,7 @@ def csr_loop(pair, dim: int, parallel: bool, include_self: bool):
     """
     sep = separation(dim)
 
-    @numba.njit(parallel=parallel, nogil=True)
+    @numba.njit(parallel=True, nogil=True)
     def loop(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc):
         n = offsets.shape[0] - 1
         for i in numba.prange(n):
@@ -66,19 +73,39 @@ def csr_loop(pair, dim: int, parallel: bool, include_self: bool):
                 if r2 < rc2:
                     pair(i, j, e, d, np.sqrt(r2), src, dst, ef, p, acc)
 
-    return loop
+    if parallel:
+        return loop
+
+    @numba.njit(nogil=True)
+    def serial(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc):
+        n = numba.get_num_threads()
+        numba.set_num_threads(1)
+        loop(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
+        numba.set_num_threads(n)
+
+    return serial
 
 
 @functools.cache
 def node_loop(node, parallel: bool):
     """Loop ``node`` over a subset: ``loop(idx, L, per, dst, ef, p, acc)``."""
 
-    @numba.njit(parallel=parallel, nogil=True)
+    @numba.njit(parallel=True, nogil=True)
     def loop(idx, L, per, dst, ef, p, acc):
         for e in numba.prange(idx.shape[0]):
             node(idx[e], e, dst, ef, p, acc, L, per)
 
-    return loop
+    if parallel:
+        return loop
+
+    @numba.njit(nogil=True)
+    def serial(idx, L, per, dst, ef, p, acc):
+        n = numba.get_num_threads()
+        numba.set_num_threads(1)
+        loop(idx, L, per, dst, ef, p, acc)
+        numba.set_num_threads(n)
+
+    return serial
 
 
 def csr_from_pairs(src_idx: np.ndarray, dst_idx: np.ndarray, n_dst: int):

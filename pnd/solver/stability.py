@@ -11,11 +11,17 @@ Criteria and safety factors (dimensionless, documented in docs/stability.md):
 criterion        limit                                    safety
 ===============  =======================================  ======
 springs          2 / ω_max, ω_max² ≤ max_i Σ k (1/m_i + 1/√(m_i m_j))  0.5
-acoustic CFL     h / (c0 + v_max)                         0.25
-viscous          h² / ν                                   0.125
+acoustic CFL     s / (c0 + v_max)                         0.25
+viscous          s² / ν                                   0.125
 body force       √(h / |a|)                               0.25
-heat             h² ρ c_p / κ  (h² / diffusivity)         0.1
+heat             2 / λ_max, λ_max a Gershgorin bound on   1
+                 the conduction decay rate (pnd.heat);
+                 about h² / diffusivity
 ===============  =======================================  ======
+
+``h`` is the support radius of the scene's smallest radius edge on the node
+set (pnd's kernels are written with their support radius, as LAMMPS does) and
+``s = h/2`` the textbook smoothing length those factors were set for.
 
 The spring bound is Gershgorin's on the mass-weighted stiffness matrix: exact
 for a dimer (ω² = 2k/m) and for the highest mode of a uniform chain (4k/m).
@@ -28,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-SAFETY = {"springs": 0.5, "acoustic": 0.25, "viscous": 0.125, "body force": 0.25, "heat": 0.1}
+SAFETY = {"springs": 0.5, "acoustic": 0.25, "viscous": 0.125, "body force": 0.25}
 
 
 @dataclass(frozen=True)
