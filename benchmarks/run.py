@@ -108,9 +108,15 @@ def print_table(rows):
     print(hdr)
     print("-" * len(hdr))
     for r in rows:
+        if r.get("particle_steps_per_s") is None and r["code"] != "pnd":
+            continue  # a check row, printed by its producer
         ps = r.get("particle_steps_per_s")
-        print(f"{r['scene']:<34} {r['code']:<6} {r['threads']:>3} {r['n_particles']:>9} {r.get('neighbours', 0):>6} "
-              f"{(f'{ps:.3g}' if ps else '-'):>11} {r.get('us_per_tick', float('nan')):>10.1f} {r.get('bytes_per_particle', 0):>7.0f}")
+        nb = r.get("neighbours")
+        us = r.get("us_per_tick")
+        bp = r.get("bytes_per_particle")
+        ratio = f"  pnd/LAMMPS {r['ratio_pnd_over_lammps']:.2f}" if "ratio_pnd_over_lammps" in r and r["code"] == "lammps" else ""
+        print(f"{r['scene']:<34} {r['code']:<6} {r['threads']:>3} {r['n_particles']:>9} {(f'{nb:.1f}' if nb else '-'):>6} "
+              f"{(f'{ps:.3g}' if ps else '-'):>11} {(f'{us:.1f}' if us else '-'):>10} {(f'{bp:.0f}' if bp else '-'):>7}{ratio}")
         if "split_us" in r:
             parts = ", ".join(f"{k} {v:g}" for k, v in r["split_us"].items() if v >= 0.05 and k != "total")
             print(f"{'':<34} split (us/tick): {parts}")
