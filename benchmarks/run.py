@@ -101,6 +101,9 @@ def register_optional():
         CASES.update(bench_tube.CASES)
     except ImportError:
         pass
+    import bench_guards
+
+    CASES.update(bench_guards.CASES)
 
 
 def print_table(rows):

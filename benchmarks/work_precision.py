@@ -95,7 +95,7 @@ def grid(quick: bool = False) -> list[Series]:
     S.append(Series("shear_wave", "morris/lucy h=4dx float32", "dx", SW, res,
                     dict(viscosity="morris", h_over_dx=4.0, dtype="float32"), "lucy", "morris", 4.0, "float32"))
     S.append(Series("shear_wave", "morris/lucy h=4dx N=20, dt sweep (vs lattice rate)", "dt", SW,
-                    (1.0, 0.5, 0.25) if quick else (1.0, 0.5, 0.25, 0.125),
+                    (0.8, 0.4, 0.2) if quick else (0.8, 0.4, 0.2, 0.1),
                     dict(resolution=20, viscosity="morris", h_over_dx=4.0, vs="lattice"), "lucy", "morris", 4.0,
                     value_kw="courant"))
     # -- heat conduction (Lucy only: pnd.heat's kernel)
