@@ -83,7 +83,7 @@ def classify_cell(make_graph, dt, t_run, bounded=None, dT=None, every=10, energy
             sim.run(m)
             done += m
             if sim.events:
-                reason = sim.events[0].check + ": " + sim.events[0].message[:160]
+                reason = sim.events[0].check + ": " + sim.events[0].message.split(": ", 1)[-1][:200]
                 break
             bad = _nonfinite(g)
             if bad:
@@ -160,26 +160,35 @@ def dimer_map(ks, omega_dts=None, dts=None, periods=20.0, energy_growth=10.0):
 
 # -- the flagship tiny preset -------------------------------------------------------------------
 class TinyFactory:
-    """Fresh copies of the flagship ``tiny`` scene's initial state at a given ``c0`` (one Scene per c0, restored)."""
+    """Fresh copies of the flagship ``tiny`` scene's rest state at a given ``c0`` (one Scene per c0, settled for
+    ``preset.settle`` s at half the acoustic limit, restored for every cell)."""
 
     def __init__(self, preset="tiny", **overrides):
         self.preset = preset
         self.overrides = overrides
         self.scenes = {}
 
+    def acoustic_dt(self, c0):
+        from pnd.scenes.peristalsis import get_preset
+
+        p = get_preset(self.preset, **self.overrides)
+        return 0.25 * 0.5 * min(p.h, p.r_rep) / c0
+
     def __call__(self, c0):
         from pnd.scenes import peristalsis
 
         if c0 not in self.scenes:
-            sc = peristalsis.build(self.preset, c0=c0, dt=1e-4, dT=0.5, settle=False, **self.overrides)
-            self.scenes[c0] = (sc, sc.capture())
+            # settle at half the acoustic limit (a whole fraction of dT = 0.5 s): the rest state of this c0
+            dt_settle = 0.5 / math.ceil(0.5 / (0.5 * self.acoustic_dt(c0)))
+            sc = peristalsis.build(self.preset, c0=c0, dt=dt_settle, dT=0.5, **self.overrides)
+            self.scenes[c0] = (sc, sc.rest)
         sc, init = self.scenes[c0]
         sc.restore(init)
         sc.membrane["gate"][:] = (sc.section == 0).astype(float)   # contract section 0 during the run
         return sc.graph
 
 
-def tiny_map(dts, c0s, t_run=0.5, factory=None, log=print):
+def tiny_map(dts, c0s, t_run=0.5, factory=None, log=print, every=1):
     factory = factory or TinyFactory()
     cells = []
     for c0 in c0s:
@@ -193,7 +202,7 @@ def tiny_map(dts, c0s, t_run=0.5, factory=None, log=print):
 
         for dt in dts:
             t0 = time.perf_counter()
-            r = classify_cell(lambda: factory(c0), dt, t_run, bounded=bounded, dT=0.5)
+            r = classify_cell(lambda: factory(c0), dt, t_run, bounded=bounded, dT=0.5, every=every)
             r.update({"c0": c0, "wall_s": time.perf_counter() - t0})
             cells.append(r)
             log(f"  c0 = {c0:<5g} dt = {dt:.3e}  pred {r['stable_dt']:.3e}  {r['outcome']:22s} ticks {r['ticks']:5d}  {r['reason'][:90]}")
@@ -219,12 +228,12 @@ STYLE = {"stable": dict(marker="o", color="#2ca02c", label="stable (accepted, ra
          "accepted-but-unstable": dict(marker="X", color="#d62728", label="accepted-but-unstable")}
 
 
-def plot_map(cells, xkey, path, xlabel, title, predicted=None, extra_lines=()):
+def plot_map(cells, xkey, path, xlabel, title, predicted=None, extra_lines=(), notes=()):
     """Cells on log-log (x = parameter, y = dt) axes, the predicted boundary ``predicted = (xs, dts)`` as a line."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(7.5, 5.5), dpi=120)
+    fig = Figure(figsize=(10, 5.5), dpi=120)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(111)
     for oc, st in STYLE.items():
@@ -237,12 +246,15 @@ def plot_map(cells, xkey, path, xlabel, title, predicted=None, extra_lines=()):
         ax.plot(predicted[0], predicted[1], "k-", lw=2, label="stable_dt() (accepted below)", zorder=2)
     for xs, ys, lab, ls in extra_lines:
         ax.plot(xs, ys, "k" + ls, lw=1.2, label=lab, zorder=2)
+    for x, y, text in notes:
+        ax.annotate(text, (x, y), xytext=(8, 0), textcoords="offset points", fontsize=7, color="#d62728",
+                    va="center", rotation=90)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel(xlabel)
     ax.set_ylabel("dt (s)")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="lower left")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     ax.set_title(title)
     fig.tight_layout()
     path = Path(path)
@@ -290,9 +302,20 @@ def run_tiny(img, csv_path, quick=False, log=print):
         if st:
             obs_x.append(c)
             obs_y.append(max(st))
+    # accepted-but-unstable columns that fail at the same simulated time for every dt: not a time-step failure
+    notes = []
+    for c in c0s:
+        bad = [r for r in cells if r["c0"] == c and r["outcome"] == "accepted-but-unstable"]
+        if len(bad) >= 2:
+            t_fail = [r["ticks"] * r["dt"] for r in bad]
+            if max(t_fail) < 1.1 * min(t_fail) and all(r["reason"].startswith("density") for r in bad):
+                notes.append((c, float(np.sqrt(min(r["dt"] for r in bad) * max(r["dt"] for r in bad))),
+                              f"density guard at t = {np.mean(t_fail):.2f} s for every dt:\nweak compressibility, not dt"))
+                log(f"  c0 = {c:g}: {len(bad)} accepted-but-unstable cells all stop on the density guard at "
+                    f"t = {min(t_fail):.4f}-{max(t_fail):.4f} s whatever dt: compressibility (c0 too low), not the time step")
     plot_map(cells, "c0", img, "sound speed c0 (m/s)",
              "stability map: flagship 'tiny' (section 0 contracting, 0.5 s)",
-             predicted=(cc, np.array(pred)), extra_lines=[(obs_x, obs_y, "largest dt that ran stable", ":")])
+             predicted=(cc, np.array(pred)), extra_lines=[(obs_x, obs_y, "largest dt that ran stable", ":")], notes=notes)
     return cells
 
 

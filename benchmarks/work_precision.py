@@ -1,8 +1,8 @@
 #!/usr/bin/env python
 """Work-precision study: error against run time for the validation cases.
 
-    python benchmarks/work_precision.py            # full grid (~5-8 min on 2 shared cores)
-    python benchmarks/work_precision.py --quick    # reduced grid (~1-2 min)
+    python benchmarks/work_precision.py            # full grid (77 runs, ~75 s on 2 shared cores)
+    python benchmarks/work_precision.py --quick    # reduced grid (~30 s)
     python benchmarks/work_precision.py --cases lsm_wave,heat --no-plots
 
 Each *series* varies one quantity -- the resolution (``vary = dx``; the time
@@ -69,8 +69,8 @@ def grid(quick: bool = False) -> list[Series]:
     # -- Poiseuille: both viscosity forms, h/dx, kernels, dtype
     res = (10, 20) if quick else (10, 20, 40)
     for visc in ("morris", "monaghan"):
-        S.append(Series("poiseuille", f"{visc}/lucy h=4dx", "dx", P, res, dict(viscosity=visc, h_over_dx=4.0),
-                        "lucy", visc, 4.0))
+        S.append(Series("poiseuille", f"{visc}/lucy h=4dx", "dx", P, res if quick else (10, 20, 40, 80),
+                        dict(viscosity=visc, h_over_dx=4.0), "lucy", visc, 4.0))
     if not quick:
         S.append(Series("poiseuille", "monaghan/lucy h=3dx", "dx", P, res, dict(viscosity="monaghan", h_over_dx=3.0),
                         "lucy", "monaghan", 3.0))
@@ -200,13 +200,16 @@ def plot_case(rows, case, path):
     rs = [r for r in rows if r["case"] == case]
     if not rs:
         return None
-    fig = Figure(figsize=(8, 5.5), dpi=120)
+    fig = Figure(figsize=(11.5, 5.5), dpi=110)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(111)
     groups = {}
     for r in rs:
         groups.setdefault(r["setting"], []).append(r)
     markers = "osD^vP*Xh<>"
+    from matplotlib import colormaps
+
+    cmap = colormaps["tab20"] if len(groups) > 10 else colormaps["tab10"]
     for i, (name, g) in enumerate(groups.items()):
         w = np.array([float(r["wall_s"]) for r in g])
         e = np.array([float(r["error"]) for r in g])
@@ -215,11 +218,12 @@ def plot_case(rows, case, path):
         o = np.argsort(w)
         ls = "--" if g[0]["dtype"] == "float32" else "-"
         ax.loglog(np.maximum(w[o], 1e-5), e[o], marker=markers[i % len(markers)], ls=ls, lw=1.4,
+                  color=cmap(i % 20),
                   label=f"{name} (order {p:.2f} in {vary})")
     ax.set_xlabel("wall time of the tick loop (s; median, JIT excluded)")
     ax.set_ylabel("relative error")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     ax.set_title(f"work-precision: {case}")
     fig.tight_layout()
     path = Path(path)
@@ -230,7 +234,8 @@ def plot_case(rows, case, path):
 
 def order_table(rows) -> str:
     """One line per series: case, setting, vary, finest resolution, its error and wall time, observed order."""
-    out = [f"{'case':10s} | {'setting':52s} | vary | finest res |   dt (s)   |   error   |  wall (s) | order"]
+    out = [f"{'case':10s} | {'setting':52s} | vary | finest res |   dt (s)   |   error   |  wall (s) | order | "
+           f"nu error (finest; order)"]
     out.append("-" * len(out[0]))
     seen = {}
     for r in rows:
@@ -238,8 +243,39 @@ def order_table(rows) -> str:
     for (case, setting), g in seen.items():
         f = g[-1]
         out.append(f"{case:10s} | {setting:52s} | {f['vary']:4s} | {str(f['resolution']):>10s} | {float(f['dt']):.3e} | "
-                   f"{float(f['error']):.3e} | {float(f['wall_s']):9.4f} | {float(g[0]['order']):5.2f}")
+                   f"{float(f['error']):.3e} | {float(f['wall_s']):9.4f} | {float(g[0]['order']):5.2f} | {_nu(g)}")
     return "\n".join(out)
+
+
+def markdown_tables(rows) -> str:
+    """Markdown tables of every run, one per case (what docs/accuracy.md shows)."""
+    out = []
+    for case in dict.fromkeys(r["case"] for r in rows):
+        rs = [r for r in rows if r["case"] == case]
+        nu = case in ("poiseuille",)
+        head = "| setting | dtype | res | dx (m) | dt (s) | ticks | error | " + ("nu error | " if nu else "") + \
+            "wall (s) | order |"
+        out += [f"**{case}** (error vs {rs[0]['error_vs']}" + ("" if len({r['error_vs'] for r in rs}) == 1 else
+                                                            "; dt sweeps: see setting") + ")", "", head,
+                "|" + "---|" * (head.count("|") - 1)]
+        for r in rs:
+            cells = [r["setting"], r["dtype"], str(r["resolution"]), f"{float(r['dx']):.3g}", f"{float(r['dt']):.3g}",
+                     str(r["ticks"]), f"{float(r['error']):.3e}"]
+            if nu:
+                cells.append(f"{float(r['nu_error']):.2e}")
+            cells += [f"{float(r['wall_s']):.4f}", f"{float(r['order']):.2f}"]
+            out.append("| " + " | ".join(cells) + " |")
+        out.append("")
+    return "\n".join(out)
+
+
+def _nu(g):
+    """Finest run's viscosity error and its observed order (Poiseuille: parabola fit; shear wave: = error)."""
+    nu = [float(r["nu_error"]) if r.get("nu_error") not in ("", None) else float("nan") for r in g]
+    if not np.isfinite(nu[-1]):
+        return "-"
+    h = [float(r[g[0]["vary"]]) for r in g]
+    return f"{nu[-1]:.2e}; {observed_order(h, nu):.2f}"
 
 
 def main(argv=None):
@@ -250,7 +286,13 @@ def main(argv=None):
     ap.add_argument("--img", default=str(ROOT / "docs" / "img"), help="folder for wp_<case>.png")
     ap.add_argument("--no-plots", action="store_true")
     ap.add_argument("--repeats", type=int, default=3, help="largest number of repeats of a cheap run")
+    ap.add_argument("--tables-from", metavar="CSV", help="print the markdown tables and orders of an existing CSV; run nothing")
     a = ap.parse_args(argv)
+    if a.tables_from:
+        rows = read_csv(a.tables_from)
+        print(markdown_tables(rows))
+        print(order_table(rows))
+        return rows
     cases = [c.strip() for c in a.cases.split(",") if c.strip()]
     bad = [c for c in cases if c not in CASES]
     if bad:

@@ -43,11 +43,12 @@ def fourier_slab(x, t, L, alpha, n_terms=2001):
     return T0 + (T1 - T0) * s
 
 
-def run_slab(N=40, dim=1, L=0.01, h_over_dx=None, tau=0.05, dt_factor=0.1):
+def run_slab(N=40, dim=1, L=0.01, h_over_dx=None, tau=0.05, dt_factor=0.1, dtype=np.float64):
     """Slab of ``N`` spacings across ``L`` (m); returns the error at ``alpha t / L^2 = tau``.
 
     ``h_over_dx`` defaults to 2.5 in 1D and 3 in 2D, where the lattice sum of
     the Lucy kernel's second moment is within 0.2 % of its integral (docs/physics_heat.md).
+    Optional ``dtype`` (``np.float32`` stores every real field in single precision).
     """
     if h_over_dx is None:
         h_over_dx = 2.5 if dim == 1 else 3.0
@@ -67,7 +68,7 @@ def run_slab(N=40, dim=1, L=0.01, h_over_dx=None, tau=0.05, dt_factor=0.1):
         xin = np.array([(a, b) for a in xs_in for b in ys])
         xw = np.array([(a, b) for a in xs_w for b in ys])
     vol = dx ** dim
-    g = pnd.Graph(dim, box)
+    g = pnd.Graph(dim, box, dtype=dtype)
     slab = g.add_nodes("slab", pnd.Solid, x=xin, m=RHO * vol)
     wall = g.add_nodes("wall", pnd.Wall, x=xw, m=RHO * vol)
     set_material(slab, kappa=KAPPA, cp=CP, rho=RHO, T=T1)
@@ -84,10 +85,10 @@ def run_slab(N=40, dim=1, L=0.01, h_over_dx=None, tau=0.05, dt_factor=0.1):
     sim.run(n)
     wall_s = time.perf_counter() - t0 - build_s
     exact = fourier_slab(slab["x"][:, 0], sim.t, L, alpha)
-    err = float(np.max(np.abs(slab["T"] - exact)) / (T1 - T0))
+    err = float(np.max(np.abs(slab["T"].astype(float) - exact)) / (T1 - T0))
     assert np.all(wall["T"] == T0)
     return {"case": f"slab-{dim}d", "resolution": f"N={N}, h={h_over_dx:g}dx", "error": err, "wall_s": wall_s, "build_s": build_s,
-            "ticks": n, "particles": slab.n + wall.n}
+            "ticks": n, "particles": slab.n + wall.n, "dt": dt}
 
 
 def run_insulated(n_side=24, ticks=400):

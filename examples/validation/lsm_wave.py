@@ -37,21 +37,24 @@ def omega_exact(q, k=K, m=M, a=A):
     return 2.0 * math.sqrt(k / m) * abs(math.sin(q * a / 2.0))
 
 
-def run_mode(case="chain-1d", N=32, n_mode=3, steps_per_period=40, periods=6.0, U=1e-2):
-    """One run: returns measured and analytic frequency (rad/s) and their relative error."""
+def run_mode(case="chain-1d", N=32, n_mode=3, steps_per_period=40, periods=6.0, U=1e-2, dtype=np.float64):
+    """One run: returns measured and analytic frequency (rad/s) and their relative error.
+
+    Optional ``dtype`` (``np.float32`` stores every real field in single precision).
+    """
     L = N * A
     q = 2.0 * math.pi * n_mode / L
     w = omega_exact(q)
     dt = 2.0 * math.pi / w / steps_per_period
     if case == "chain-1d":
         x0 = ((np.arange(N) + 0.5) * A)[:, None]
-        g = pnd.Graph(1, pnd.Box([0.0], [L], periodic=(True,)))
+        g = pnd.Graph(1, pnd.Box([0.0], [L], periodic=(True,)), dtype=dtype)
         pairs = chain_bonds(N, periodic=True)
     elif case == "lattice-2d":
         ny = 4
         ii, jj = np.meshgrid(np.arange(N), np.arange(ny), indexing="ij")
         x0 = np.stack([(ii.ravel() + 0.5) * A, (jj.ravel() + 0.5) * A], axis=1)
-        g = pnd.Graph(2, pnd.Box([0.0, 0.0], [L, ny * A], periodic=(True, True)))
+        g = pnd.Graph(2, pnd.Box([0.0, 0.0], [L, ny * A], periodic=(True, True)), dtype=dtype)
         pairs = grid_bonds((N, ny), periodic=(True, True))
     else:
         raise ValueError(case)

@@ -38,14 +38,14 @@ def exact(y, t, nterms=200):
     return u
 
 
-def build(resolution, viscosity, kernel, h_over_dx, density, no_slip):
+def build(resolution, viscosity, kernel, h_over_dx, density, no_slip, dtype=np.float64):
     dx = H / resolution
     h = h_over_dx * dx
     nw = int(np.ceil(h / dx))
     ncol = int(np.ceil(2 * h / dx)) + 1
     Lx = ncol * dx
     box = pnd.Box((0.0, -(nw + 1) * dx), (Lx, H + (nw + 1) * dx), periodic=(True, False))
-    g = pnd.Graph(2, box)
+    g = pnd.Graph(2, box, dtype=dtype)
     xf = sph.lattice((0, 0), (Lx, H), dx)
     xw = np.concatenate([sph.lattice((0, -nw * dx), (Lx, 0), dx), sph.lattice((0, H), (Lx, H + nw * dx), dx)])
     fl = g.add_nodes("fluid", pnd.Fluid, x=xf, m=RHO0 * dx * dx, rho=RHO0)
@@ -56,15 +56,22 @@ def build(resolution, viscosity, kernel, h_over_dx, density, no_slip):
 
 
 def run(resolution=20, viscosity="morris", kernel="lucy", h_over_dx=4.0, density="continuity",
-        no_slip="ghost", t_end=0.7 * H ** 2 / NU):
-    """Run to ``t_end`` (s); returns the profile errors, the fitted viscosity and the wall time (s)."""
+        no_slip="ghost", t_end=0.7 * H ** 2 / NU, dtype=np.float64, dt_factor=1.0):
+    """Run to ``t_end`` (s); returns the profile errors, the fitted viscosity and the wall time (s).
+
+    Optional: ``dtype`` (``np.float32`` stores every real field in single precision) and
+    ``dt_factor`` (multiplies the stable time step ``sph.stable_dt``).  ``run_s`` in the
+    result is the tick loop alone (no graph build, no JIT compile).
+    """
     t0 = time.perf_counter()
-    g, fl, h = build(resolution, viscosity, kernel, h_over_dx, density, no_slip)
-    dt = sph.stable_dt(h, C0, nu=NU, dim=2, body=(G, 0.0))
+    g, fl, h = build(resolution, viscosity, kernel, h_over_dx, density, no_slip, dtype=dtype)
+    dt = dt_factor * sph.stable_dt(h, C0, nu=NU, dim=2, body=(G, 0.0))
     n = int(np.ceil(t_end / dt))
     sim = pnd.Simulation(g, dt=dt)
     sim.add_hook(sph.check_density, every=100)
+    t1 = time.perf_counter()
     sim.run(n)
+    run_s = time.perf_counter() - t1
     y = fl["x"][:, 1]
     u = fl["v"][:, 0]
     ue = exact(y, sim.t)
@@ -76,7 +83,7 @@ def run(resolution=20, viscosity="morris", kernel="lucy", h_over_dx=4.0, density
         "error": float(np.max(np.abs(u - ue)) / UMAX),
         "nu": NU, "nu_measured": float(nu_fit), "nu_error": float(abs(nu_fit / NU - 1)),
         "max_transverse": float(np.max(np.abs(fl["v"][:, 1])) / UMAX),
-        "wall_time": time.perf_counter() - t0,
+        "wall_time": time.perf_counter() - t0, "run_s": run_s,
     }
 
 

@@ -52,13 +52,18 @@ def lattice_rate(viscosity, kernel, dx, h, k, coef, b=0.01, dim=2):
     return float(-(coef / RHO0) * np.sum(m * F * x * x / (r * r + b * h * h) * (1 - np.cos(k * y))))
 
 
-def run(resolution=20, viscosity="morris", kernel="lucy", h_over_dx=2.5, decay=0.5, courant=0.5):
-    """Run the shear wave; returns errors (relative), rates (1/s) and wall time (s)."""
+def run(resolution=20, viscosity="morris", kernel="lucy", h_over_dx=2.5, decay=0.5, courant=0.5, dtype=np.float64):
+    """Run the shear wave; returns errors (relative), rates (1/s) and wall time (s).
+
+    Optional ``dtype`` (``np.float32`` stores every real field in single precision).
+    ``run_s`` in the result is the tick loop alone (no graph build, no JIT compile);
+    ``rate_lattice_continuous`` is the lattice operator's rate without the time discretisation.
+    """
     t0 = time.perf_counter()
     dx = L / resolution
     h = h_over_dx * dx
     k = 2 * np.pi / L
-    g = pnd.Graph(2, pnd.Box((0.0, 0.0), (L, L), periodic=(True, True)))
+    g = pnd.Graph(2, pnd.Box((0.0, 0.0), (L, L), periodic=(True, True)), dtype=dtype)
     x = sph.lattice((0, 0), (L, L), dx)
     v = np.zeros_like(x)
     v[:, 0] = U * np.sin(k * x[:, 1])
@@ -73,12 +78,14 @@ def run(resolution=20, viscosity="morris", kernel="lucy", h_over_dx=2.5, decay=0
     ts, amps = [0.0], [2.0 / len(x) * float(fl["v"][:, 0] @ s)]
     chunk = max(1, n // 20)
     done = 0
+    t1 = time.perf_counter()
     while done < n:
         m = min(chunk, n - done)
         sim.run(m)
         done += m
         ts.append(sim.t)
         amps.append(2.0 / len(x) * float(fl["v"][:, 0] @ s))
+    run_s = time.perf_counter() - t1
     ts, amps = np.array(ts), np.array(amps)
     # the first kick is a half step: fit from the first sample after t = 0
     slope = np.polyfit(ts[1:], np.log(amps[1:]), 1)[0]
@@ -94,6 +101,7 @@ def run(resolution=20, viscosity="morris", kernel="lucy", h_over_dx=2.5, decay=0
         "error_vs_lattice": abs(lam / lam_lat_dt - 1.0),
         "lattice_vs_exact": abs(lam_lat / lam_exact - 1.0),
         "rate": lam, "rate_exact": lam_exact, "rate_lattice": lam_lat_dt, "wall_time": wall,
+        "run_s": run_s, "rate_lattice_continuous": lam_lat,
     }
 
 

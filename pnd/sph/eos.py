@@ -72,8 +72,13 @@ class TaitEOS(EdgeKind):
         """Acoustic CFL ``dt <= 0.25 s / (c0 + v_max)`` with ``s = h/2`` (s), h the smallest cutoff on the set."""
         from pnd.solver.stability import SAFETY, Limit
 
+        from pnd.sph._common import SPHKind
+
         ns = edgeset.dst.set
-        h = ctx.length_scale(ns)
+        # the SPH support radius sets the acoustic limit, not a shorter contact range (e.g. a repulsion)
+        cuts = [es.law.cutoff for es in ctx.graph.edges.values()
+                if isinstance(es.law, SPHKind) and ns in (es.src.set, es.dst.set)]
+        h = min(cuts) if cuts else ctx.length_scale(ns)
         if h is None:
             return []
         v = ctx.v_max(ns)
