@@ -52,8 +52,9 @@ class DQNAgent:
                  obs_dim: int | None = None):
         if not isinstance(q_net, nn.Module):
             raise TypeError(f"DQNAgent: q_net must be a torch.nn.Module, got {type(q_net).__name__}")
-        if isinstance(n_actions, bool) or not isinstance(n_actions, int) or n_actions <= 0:
+        if isinstance(n_actions, (bool, np.bool_)) or not isinstance(n_actions, (int, np.integer)) or n_actions <= 0:
             raise ValueError(f"DQNAgent: n_actions must be a positive integer, got {n_actions!r}")
+        n_actions = int(n_actions)  # gymnasium's Discrete.n is a numpy integer
         self.config = config if config is not None else DQNConfig()
         if not isinstance(self.config, DQNConfig):
             raise TypeError("DQNAgent: config must be a DQNConfig (use DQNConfig.from_dict)")

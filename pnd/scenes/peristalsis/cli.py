@@ -1,0 +1,193 @@
+"""Command line of the peristalsis flagship: ``train``, ``evaluate``, ``info``.
+
+    python examples/peristalsis.py train --preset tiny --episodes 300 --seed 0 --out runs/tiny
+    python examples/peristalsis.py train --out runs/tiny --episodes 600 --resume
+    python examples/peristalsis.py evaluate runs/tiny --seeds 3
+    python examples/peristalsis.py info --preset laptop
+
+``main(argv)`` returns the exit status (0 ok, 2 error); errors print one
+line (``error: ...``) without a traceback.  The lead may expose it as a
+``pnd peristalsis`` console command.
+"""
+from __future__ import annotations
+
+import argparse
+import ast
+import json
+import sys
+
+# Exploration schedule defaults per preset (episodes of linear decay 1.0 -> 0.1).
+# The paper decays over 30,000 episodes; the smaller presets learn in fewer
+# episodes, so their default decays over the part of a typical run shown here.
+EPSILON_EPISODES = {"paper": 30000, "laptop": 100, "tiny": 100}
+EPISODES = {"paper": 30000, "laptop": 150, "tiny": 150}
+# Replay capacity: symmetry stores 10 transitions per step, so the small presets keep 50,000.
+REPLAY = {"paper": 10000, "laptop": 50000, "tiny": 50000}
+# Symmetry augmentation (pnd.learn.trainer.TrainOptions.symmetry): off for the paper's preset.
+SYMMETRY = {"paper": False, "laptop": True, "tiny": True}
+
+
+def _value(text):
+    try:
+        return ast.literal_eval(text)
+    except (ValueError, SyntaxError):
+        return text
+
+
+def _overrides(items):
+    out = {}
+    for it in items or []:
+        if "=" not in it:
+            raise ValueError(f"--set expects NAME=VALUE, got {it!r}")
+        k, v = it.split("=", 1)
+        out[k.strip()] = _value(v.strip())
+    return out
+
+
+def parser() -> argparse.ArgumentParser:
+    from pnd.learn.config import DQNConfig
+    from pnd.scenes.peristalsis.presets import override_names, preset_names
+
+    d = DQNConfig()
+    fmt = argparse.ArgumentDefaultsHelpFormatter
+    ap = argparse.ArgumentParser(prog="peristalsis", formatter_class=fmt,
+                                 description="pnd flagship: a periodic flexible tube of particle-neuron duals filled with "
+                                             "SPH fluid learns peristalsis by deep Q-learning (Alexiadis et al. 2020).")
+    sub = ap.add_subparsers(dest="command", required=True, metavar="{train,evaluate,info}")
+
+    t = sub.add_parser("train", formatter_class=fmt, help="train the graph network with DQN",
+                       description="Train; writes episodes.csv, summary.json, checkpoint.pt, training.png into --out.")
+    t.add_argument("--preset", default="tiny", choices=preset_names(), help="scene preset")
+    t.add_argument("--episodes", type=int, default=None,
+                   help=f"total episodes to reach (default %(default)s: per preset, {EPISODES})")
+    t.add_argument("--seed", type=int, default=0, help="seed of the network weights and the agent")
+    t.add_argument("--out", default=None, help="output directory (default %(default)s: runs/<preset>)")
+    t.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt (same configuration)")
+    t.add_argument("--checkpoint-every", type=int, default=50, help="episodes between checkpoints")
+    t.add_argument("--set", action="append", metavar="NAME=VALUE", default=[],
+                   help=f"override a preset parameter (repeatable); names: {', '.join(override_names())}")
+    t.add_argument("--action-space", choices=("single", "multi"), default=None,
+                   help="single: one section per action (10 outputs, Table 1); multi: any set (2^10 outputs) "
+                        "(default %(default)s: the preset's)")
+    t.add_argument("--epsilon-episodes", type=int, default=None,
+                   help=f"episodes of the linear epsilon decay 1.0 -> 0.1 (default %(default)s: per preset, "
+                        f"{EPSILON_EPISODES}; paper 30000)")
+    t.add_argument("--epsilon-start", type=float, default=d.epsilon_start, help="initial exploration probability")
+    t.add_argument("--epsilon-end", type=float, default=d.epsilon_end, help="final exploration probability")
+    t.add_argument("--gamma", type=float, default=d.gamma, help="discount factor (Table 1)")
+    t.add_argument("--lr", type=float, default=d.lr, help="Adam learning rate (Keras default)")
+    t.add_argument("--loss", choices=("mse", "huber"), default=d.loss, help="loss (Table 1: mse)")
+    t.add_argument("--batch-size", type=int, default=d.batch_size, help="replay mini-batch")
+    t.add_argument("--replay-capacity", type=int, default=None,
+                   help=f"replay buffer size in transitions (default %(default)s: per preset, {REPLAY}; "
+                        f"DQNConfig's {d.replay_capacity})")
+    t.add_argument("--no-replay", action="store_true", help="train on each transition as it comes (no replay buffer)")
+    t.add_argument("--no-target", action="store_true", help="bootstrap from the online network (no target network)")
+    t.add_argument("--target-update", type=int, default=d.target_update, help="gradient steps between target syncs")
+    t.add_argument("--learning-starts", type=int, default=d.learning_starts, help="transitions before the first gradient step")
+    t.add_argument("--train-every", type=int, default=d.train_every, help="environment steps per gradient step")
+    t.add_argument("--symmetry", action=argparse.BooleanOptionalAction, default=None,
+                   help=f"store every transition shifted by each whole number of sections too (the periodic tube is "
+                        f"invariant under it) (default %(default)s: per preset, {SYMMETRY})")
+    t.add_argument("--updates-per-step", type=int, default=1, help="gradient steps per observed transition")
+    t.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+    e = sub.add_parser("evaluate", formatter_class=fmt, help="greedy vs random vs travelling wave",
+                       description="Writes RUN/evaluation.json.")
+    e.add_argument("run", help="run directory holding checkpoint.pt")
+    e.add_argument("--seeds", type=int, default=3, help="episodes (seeds) per policy")
+    e.add_argument("--holds", default="1,2,3", help="hold times (actions per section) tried for the wave")
+
+    i = sub.add_parser("info", formatter_class=fmt, help="describe a preset: particles, dt limits, timing")
+    i.add_argument("--preset", default="laptop", choices=preset_names(), help="scene preset")
+    i.add_argument("--set", action="append", metavar="NAME=VALUE", default=[], help="override a preset parameter")
+    i.add_argument("--time", type=float, default=0.0, help="also run this many simulated seconds and time them")
+    return ap
+
+
+def _train(a):
+    from pnd.learn.config import DQNConfig
+    from pnd.learn.trainer import Trainer, TrainOptions
+
+    d = DQNConfig()
+    ov = _overrides(a.set)
+    if a.action_space:
+        ov["action_space"] = a.action_space
+    cfg = DQNConfig(gamma=a.gamma, lr=a.lr, loss=a.loss, epsilon_start=a.epsilon_start, epsilon_end=a.epsilon_end,
+                    epsilon_episodes=a.epsilon_episodes or EPSILON_EPISODES.get(a.preset, 30000),
+                    replay=not a.no_replay, replay_capacity=a.replay_capacity or REPLAY.get(a.preset, d.replay_capacity),
+                    batch_size=a.batch_size,
+                    target_network=not a.no_target, target_update=a.target_update,
+                    learning_starts=a.learning_starts, train_every=a.train_every, seed=a.seed)
+    opt = TrainOptions(preset=a.preset, overrides=ov, episodes=a.episodes or EPISODES.get(a.preset, 300), seed=a.seed,
+                       checkpoint_every=a.checkpoint_every, out=a.out or f"runs/{a.preset}", progress=not a.no_progress,
+                       updates_per_step=a.updates_per_step,
+                       symmetry=SYMMETRY.get(a.preset, False) if a.symmetry is None else a.symmetry)
+    tr = Trainer(opt, cfg)
+    s = tr.train(resume=a.resume)
+    print(f"trained {s['episodes']} episodes of {s['preset']} in {s['wall_s']:.1f} s ({s['s_per_episode']:.2f} s/episode); "
+          f"dimensionless reward (last 10%) {s['dimensionless_reward_last']:.3f}; leaked max {s['leaked_max']}; "
+          f"outputs in {opt.out}")
+    return 0
+
+
+def _evaluate(a):
+    from pnd.learn.evaluate import evaluate
+
+    holds = tuple(int(h) for h in str(a.holds).split(",") if h.strip())
+    if not holds or min(holds) < 1:
+        raise ValueError(f"--holds must be positive integers, got {a.holds!r}")
+    res = evaluate(a.run, seeds=a.seeds, holds=holds)
+    for k in ("greedy", "random", "wave"):
+        r = res[k]
+        print(f"{k:7s} D = {r['dimensionless_reward_mean']:+.3f} +- {r['dimensionless_reward_std']:.3f}   "
+              f"dx = {r['displacement_m'] * 1e3:+.1f} mm   wave speed {r['wave_speed_cm_s']:+.2f} cm/s   "
+              f"leaked {r['leaked_particles']}" + (f"   (hold {r['hold']})" if k == "wave" else ""))
+    print(f"wrote {a.run}/evaluation.json")
+    return 0
+
+
+def _info(a):
+    import time
+
+    from pnd.scenes.peristalsis import build, stable_dt
+
+    sc = build(a.preset, **_overrides(a.set))
+    info = {**sc.describe(), "stability": stable_dt(sc.preset), "core_stable_dt": None}
+    try:
+        r = sc.sim.stable_dt()
+        info["core_stable_dt"] = {"dt": r.dt, "limiting": str(r.limiting)}
+    except Exception:  # the core's helper is optional here
+        pass
+    if a.time > 0:
+        n = int(round(a.time / sc.preset.dt))
+        t0 = time.perf_counter()
+        sc.sim.run(n)
+        w = time.perf_counter() - t0
+        info["timing"] = {"simulated_s": a.time, "wall_s": w, "wall_s_per_simulated_s": w / a.time,
+                          "wall_s_per_episode": w / a.time * sc.preset.dT * sc.preset.actions}
+    print(json.dumps(info, indent=2, default=str))
+    return 0
+
+
+def main(argv=None) -> int:
+    """Entry point; returns the exit status (errors: one line on stderr, status 2)."""
+    from pnd.errors import PndError
+    from pnd.learn.checkpoint import CheckpointError
+    from pnd.learn.trainer import TrainingError
+
+    ap = parser()
+    a = ap.parse_args(argv)
+    try:
+        return {"train": _train, "evaluate": _evaluate, "info": _info}[a.command](a)
+    except (PndError, CheckpointError, TrainingError, ValueError, TypeError, OSError) as e:
+        msg = str(e).splitlines()[0] if str(e) else type(e).__name__
+        print(f"error: {msg}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted (the last checkpoint is intact; continue with --resume)", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

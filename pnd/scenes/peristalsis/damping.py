@@ -1,0 +1,51 @@
+"""Kelvin-Voigt damping of the membrane bonds: a dashpot beside every Hookean spring.
+
+    f_i += -c ((v_i - v_j) . r_hat) r_hat          (N), r_hat = (x_i - x_j) / r
+
+It dissipates only relative motion along a bond (rigid motions are free;
+momentum is conserved).  Why the flagship needs it: a contracted 3D ring has
+its around-bonds compressed by up to 60 %; when the gate switches off they
+release that energy and, undamped (the paper's membrane has only the fluid's
+viscosity to stop it), the ring overshoots to 1.4 x its rest radius, the
+stretched bonds open gaps wider than the repulsion range, and fluid escapes.
+A real intestinal wall is viscoelastic; ``c`` is chosen near critical
+damping of the ring's breathing mode (see ``docs/paper-parameters.md``).
+"""
+from __future__ import annotations
+
+import numba
+
+from pnd.edges.base import EdgeKind, positive
+
+
+@numba.njit(inline="always")
+def _dash_pair(i, j, e, d, r, src, dst, ef, p, acc):
+    if r > 0.0:
+        vs, vd = src[0], dst[0]
+        vr = 0.0
+        for c in range(len(d)):
+            vr += (vd[i, c] - vs[j, c]) * d[c]
+        s = -p[0] * vr / (r * r)
+        f = acc[0]
+        for c in range(len(d)):
+            f[i, c] += s * d[c]
+
+
+class BondDamping(EdgeKind):
+    """Dashpot ``c`` (N s/m) along each bond of a bond list (bonds connectivity)."""
+
+    name = "bond_damping"
+    connectivity = "bonds"
+    src_reads = ("v",)
+    dst_reads = ("v",)
+    writes = ("f",)
+    pair = _dash_pair
+
+    def __init__(self, c):
+        self.c = positive("BondDamping", "c", c, "N s/m")
+
+    def params(self):
+        return (self.c,)
+
+    def param_dict(self):
+        return {"c": self.c}

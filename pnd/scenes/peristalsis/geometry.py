@@ -1,0 +1,165 @@
+"""Geometry of the peristalsis scene: membrane lattice, fluid lattice, sections, volumes, leaks.
+
+Coordinates: the tube axis is the x axis through the origin; x is periodic
+over ``[0, length)``.  Positions are never wrapped by pnd, so x coordinates
+of the fluid are *unwrapped*: the plain mass-weighted mean of x is the
+centre of mass of the fluid even after particles crossed the periodic
+boundary many times (functions here that need a position inside the box
+fold x themselves).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pnd.topology import tube_lattice
+
+
+def membrane(p):
+    """Membrane particles of preset ``p``: ``(x (n, dim) m, bonds (nb, 2), ring (n,), section (n,))``.
+
+    3D: ``n_along`` staggered rings of ``n_around`` particles (triangulated
+    cylinder, :func:`pnd.topology.tube_lattice`); 2D: two walls at
+    ``y = -radius`` (even indices) and ``y = +radius`` (odd indices).
+    Ring ``j`` sits at ``x = (j + 1/2) length / n_along``; section
+    ``s = j // rings_per_section`` covers ``[s, s + 1) * length / n_sections``.
+    """
+    x, bonds, ring = tube_lattice(p.n_around, p.n_along, p.radius, p.length, axis=0, dim=p.dim,
+                                  center=np.zeros(p.dim))
+    section = (ring // p.rings_per_section).astype(np.int64)
+    return x, bonds, ring.astype(np.int64), section
+
+
+def bending_bonds(p):
+    """Second-neighbour bonds along the axis: particle ``(ring j, k)`` to ``(ring j + 2, k)``.
+
+    Rings two apart have the same stagger, so these bonds are straight lines
+    along the tube; they give the membrane an axial bending stiffness that
+    spreads the step between a contracted and a relaxed section over
+    several rings (a lattice without them kinks at one bond, which opens a
+    gap that fluid leaks through).
+    """
+    n = p.n_around
+    idx = np.arange(n * p.n_along).reshape(p.n_along, n)
+    return np.stack([idx, np.roll(idx, -2, axis=0)], -1).reshape(-1, 2).astype(np.int64)
+
+
+def fluid_lattice(p):
+    """Initial fluid positions (m): a square (2D) / cubic (3D) lattice inside ``radius - fluid_gap``.
+
+    The axial spacing is ``length / round(length / fluid_spacing)`` so the
+    lattice is periodic without a seam.  Returns ``(x, spacing_x)``.
+    """
+    nx = max(1, int(round(p.length / p.fluid_spacing)))
+    sx = p.length / nx
+    s = p.fluid_spacing
+    rin = p.radius - p.fluid_gap
+    xs = (np.arange(nx) + 0.5) * sx
+    m = int(math.floor(rin / s + 0.5))
+    # transverse lattice: offsets symmetric about the axis, at half-integer spacing
+    if p.dim == 2:
+        ny = max(1, int(math.floor(2 * rin / s + 1e-9)) + 1)
+        ys = (np.arange(ny) - (ny - 1) / 2) * s
+        ys = ys[np.abs(ys) <= rin + 1e-12]
+        X, Y = np.meshgrid(xs, ys, indexing="ij")
+        return np.stack([X.ravel(), Y.ravel()], 1), sx
+    k = np.arange(-m - 1, m + 2) + 0.5
+    ys = k * s
+    Y, Z = np.meshgrid(ys, ys, indexing="ij")
+    keep = Y ** 2 + Z ** 2 <= rin ** 2 + 1e-12
+    yz = np.stack([Y[keep], Z[keep]], 1)
+    X = np.repeat(xs, yz.shape[0])
+    YZ = np.tile(yz, (nx, 1))
+    return np.column_stack([X, YZ]), sx
+
+
+def cross_section_areas(p, xm):
+    """Area (m^2; width in m in 2D) enclosed by every ring of membrane positions ``xm``: shape ``(n_along,)``.
+
+    3D: the polygon of the ring's particles in the (y, z) plane (shoelace);
+    2D: the distance between the two walls at that ring.
+    """
+    if p.dim == 2:
+        w = xm.reshape(p.n_along, 2, 2)
+        return w[:, 1, 1] - w[:, 0, 1]
+    r = xm.reshape(p.n_along, p.n_around, 3)
+    y, z = r[:, :, 1], r[:, :, 2]
+    return 0.5 * np.sum(y * np.roll(z, -1, axis=1) - np.roll(y, -1, axis=1) * z, axis=1)
+
+
+def section_volumes(p, xm):
+    """Volume (m^3; area m^2 in 2D) enclosed by the membrane in each section: shape ``(n_sections,)``."""
+    a = cross_section_areas(p, xm) * p.ring_spacing
+    return a.reshape(p.n_sections, p.rings_per_section).sum(axis=1)
+
+
+def nominal_section_volume(p) -> float:
+    """Volume of one section of the undeformed tube (m^3; m^2 in 2D), from the rest polygon."""
+    x, _, _, _ = membrane(p)
+    return float(section_volumes(p, x).mean())
+
+
+def _ring_bracket(p, xm, xq):
+    """For axial positions ``xq`` (m): the two rings around each, ``(j0, j1, t)``, from the rings'
+    *current* mean axial positions (the membrane is dragged axially by the flow)."""
+    L = p.length
+    xr = xm[:, 0].reshape(p.n_along, -1).mean(axis=1)
+    # unwrap the ring positions against the rest lattice, then fold into [0, L)
+    rest = (np.arange(p.n_along) + 0.5) * p.ring_spacing
+    xr = rest + (xr - rest - L * np.round((xr - rest) / L))
+    order = np.argsort(np.mod(xr, L), kind="stable")
+    xs = np.mod(xr[order], L)
+    xe = np.concatenate([xs[-1:] - L, xs, xs[:1] + L])
+    je = np.concatenate([order[-1:], order, order[:1]])
+    q = np.mod(xq, L)
+    k = np.searchsorted(xe, q, side="right") - 1
+    k = np.clip(k, 0, xe.size - 2)
+    span = xe[k + 1] - xe[k]
+    t = np.where(span > 0, (q - xe[k]) / np.where(span > 0, span, 1.0), 0.0)
+    return je[k], je[k + 1], np.clip(t, 0.0, 1.0)
+
+
+def local_membrane_radius(p, xm, xf):
+    """Radius of the membrane (m) at the axial position and azimuth of every fluid particle ``xf``.
+
+    Linear interpolation between the two rings around the particle (located
+    by their current axial positions) and, on each ring, between the two
+    membrane particles around the particle's azimuth, of the membrane
+    particles' current distances from the axis; in 2D, of the signed
+    distance of the wall on the fluid particle's side.  Returns
+    ``(r_fluid, r_membrane)``, both (m).
+    """
+    j0, j1, t = _ring_bracket(p, xm, xf[:, 0])
+    if p.dim == 2:
+        w = xm.reshape(p.n_along, 2, 2)[:, :, 1]  # (ring, side) y of bottom (0) and top (1) walls
+        top = xf[:, 1] >= 0
+        side = top.astype(np.int64)
+        sign = np.where(top, 1.0, -1.0)
+        rm = sign * ((1 - t) * w[j0, side] + t * w[j1, side])
+        return np.abs(xf[:, 1]), rm
+    n = p.n_around
+    rr = np.hypot(xm[:, 1], xm[:, 2]).reshape(p.n_along, n)
+    theta = np.arctan2(xf[:, 2], xf[:, 1])
+
+    def at_ring(j):
+        phi = np.mod(theta * n / (2 * np.pi) - 0.5 * (j % 2), n)
+        k0 = np.floor(phi).astype(np.int64) % n
+        u = phi - np.floor(phi)
+        return (1 - u) * rr[j, k0] + u * rr[j, (k0 + 1) % n]
+
+    rm = (1 - t) * at_ring(j0) + t * at_ring(j1)
+    return np.hypot(xf[:, 1], xf[:, 2]), rm
+
+
+def leaked(p, xm, xf) -> int:
+    """Number of fluid particles farther from the axis than the membrane at their position."""
+    if xf.shape[0] == 0:
+        return 0
+    rf, rm = local_membrane_radius(p, xm, xf)
+    return int(np.count_nonzero(rf > rm))
+
+
+def centre_of_mass_x(xf, m) -> float:
+    """Axial centre of mass (m) from unwrapped positions (pnd never wraps ``x``)."""
+    return float(np.dot(m, xf[:, 0]) / np.sum(m))

@@ -1,0 +1,121 @@
+"""Trainer, checkpoints, resume, CLI and evaluation of the peristalsis flagship (tiny, short episodes)."""
+import csv
+import json
+import os
+
+import numpy as np
+import pytest
+import torch
+
+from pnd.learn import CheckpointError, DQNConfig
+from pnd.learn.trainer import CSV_COLUMNS, Trainer, TrainingError, TrainOptions
+from pnd.scenes.peristalsis.cli import main
+
+FAST = {"actions": 3, "settle": 0.2}
+CFG = DQNConfig(epsilon_episodes=4, learning_starts=4, batch_size=8, target_update=5)
+
+
+def _trainer(out, episodes, seed=0, **kw):
+    ov = dict(FAST, **kw.pop("overrides", {}))
+    return Trainer(TrainOptions(preset="tiny", overrides=ov, episodes=episodes, seed=seed, out=str(out),
+                                checkpoint_every=2, progress=False, **kw), CFG)
+
+
+def _rows(out):
+    with open(os.path.join(out, "episodes.csv")) as f:
+        return [{k: v for k, v in r.items() if k != "wall_s"} for r in csv.DictReader(f)]
+
+
+@pytest.fixture(scope="module")
+def straight(tmp_path_factory):
+    out = tmp_path_factory.mktemp("straight")
+    tr = _trainer(out, 4)
+    summary = tr.train()
+    return out, tr, summary
+
+
+def test_outputs(straight):
+    out, tr, summary = straight
+    for f in ("episodes.csv", "summary.json", "checkpoint.pt", "training.png"):
+        assert os.path.getsize(os.path.join(out, f)) > 0, f
+    rows = _rows(out)
+    assert len(rows) == 4 and list(rows[0]) == [c for c in CSV_COLUMNS if c != "wall_s"]
+    assert [float(r["epsilon"]) for r in rows] == pytest.approx([1.0, 0.775, 0.55, 0.325])
+    assert all(int(r["leaked"]) == 0 for r in rows)
+    s = json.load(open(os.path.join(out, "summary.json")))
+    assert s["episodes"] == 4 and s["preset"] == "tiny" and s["dqn"]["gamma"] == 0.5
+    assert summary["scene"]["ticks_per_action"] == 500
+    # the agent trained the graph's own parameters
+    assert tr.agent.q_net is tr.scene.sim.network and tr.agent.grad_steps > 0
+
+
+def test_resume_is_bit_for_bit(straight, tmp_path):
+    out, tr, _ = straight
+    a = _trainer(tmp_path, 2)
+    a.train()
+    b = _trainer(tmp_path, 4)
+    b.train(resume=True)
+    assert _rows(tmp_path) == _rows(out)
+    for p, q in zip(b.scene.network.parameters(), tr.scene.network.parameters()):
+        assert torch.equal(p, q)
+    assert b.agent.grad_steps == tr.agent.grad_steps
+    assert b.agent.rng.bit_generator.state == tr.agent.rng.bit_generator.state
+
+
+def test_incompatible_corrupt_and_existing_checkpoints(straight, tmp_path, capsys):
+    out, _, _ = straight
+    with pytest.raises(CheckpointError, match="seed"):
+        _trainer(out, 6, seed=1).resume()
+    with pytest.raises(CheckpointError, match="preset"):
+        _trainer(out, 6, overrides={"f0": 0.02}).resume()
+    with pytest.raises(TrainingError, match="already holds a checkpoint"):
+        _trainer(out, 6).train()
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    (bad / "checkpoint.pt").write_bytes(b"not a checkpoint at all")
+    rc = main(["train", "--preset", "tiny", "--out", str(bad), "--resume", "--no-progress", "--set", "actions=3"])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.startswith("error:") and err.count("\n") == 1 and "corrupt" in err
+    assert (bad / "checkpoint.pt").read_bytes() == b"not a checkpoint at all"  # never overwritten
+
+
+def test_cli_errors_are_one_line(capsys):
+    for argv, word in ((["train", "--set", "f00=1"], "unknown peristalsis parameter"),
+                       (["train", "--set", "n_sections=7"], "does not divide"),
+                       (["train", "--set", "dT=0.3333"], "whole multiple"),
+                       (["evaluate", "/nonexistent/run"], "no checkpoint")):
+        rc = main(argv + (["--no-progress"] if argv[0] == "train" else []))
+        err = capsys.readouterr().err
+        assert rc == 2 and err.count("\n") == 1 and word in err, (argv, err)
+
+
+def test_help_lists_options_with_defaults(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["train", "--help"])
+    assert e.value.code == 0
+    text = capsys.readouterr().out
+    for opt in ("--preset", "--episodes", "--seed", "--out", "--resume", "--epsilon-episodes", "--gamma", "--no-replay",
+                "--no-target", "--action-space", "(default: 0.5)"):
+        assert opt in text
+
+
+def test_multi_action_space_on_the_same_code_path(tmp_path):
+    tr = _trainer(tmp_path, 1, overrides={"action_space": "multi"})
+    tr.train()
+    assert tr.agent.n_actions == 1024
+    acts = [int(a) for a in _rows(tmp_path)[0]["actions"].split("-")]
+    assert all(0 <= a < 1024 for a in acts)
+
+
+def test_evaluate_writes_the_keys(straight, tmp_path):
+    from pnd.learn.evaluate import evaluate
+
+    out, _, _ = straight
+    res = evaluate(str(out), seeds=2, holds=(1, 2))
+    data = json.load(open(os.path.join(out, "evaluation.json")))
+    for k in ("greedy", "random", "wave"):
+        for key in ("dimensionless_reward_mean", "dimensionless_reward_std", "displacement_m", "wave_speed_cm_s",
+                    "leaked_particles"):
+            assert key in data[k] and np.isfinite(data[k][key])
+    assert res["wave"]["hold"] in (1, 2)
+    assert res["wave"]["wave_speed_cm_s"] > 0
