@@ -17,7 +17,10 @@ back with ``scene.restore`` at the start of every episode, so a resumed run
 repeats an uninterrupted one bit for bit.
 
 Outputs in ``out``: ``episodes.csv``, ``summary.json``, ``checkpoint.pt``
-(atomic, every ``checkpoint_every`` episodes and at the end), ``training.png``.
+(atomic, every ``checkpoint_every`` episodes and at the end), ``training.png``,
+and ``snapshots/q_net_EEEEEE.pt``: the network's weights before training
+(episode 0) and at every checkpoint, small files that ``render`` turns into
+the untrained, partly trained and trained videos.
 """
 from __future__ import annotations
 
@@ -35,7 +38,33 @@ from pnd.learn.config import DQNConfig
 CSV_COLUMNS = ("episode", "epsilon", "reward", "dimensionless_reward", "agent_return", "leaked", "contractions",
                "swept_measured", "wave_speed_cm_s", "loss", "mae", "wall_s", "actions")
 CHECKPOINT = "checkpoint.pt"
+SNAPSHOTS = "snapshots"
 FORMAT_VERSION = 1
+
+
+def snapshot_path(out: str, episode: int) -> str:
+    """Path of the network snapshot taken after ``episode`` episodes."""
+    return os.path.join(os.fspath(out), SNAPSHOTS, f"q_net_{int(episode):06d}.pt")
+
+
+def list_snapshots(out: str) -> dict[int, str]:
+    """``{episode: path}`` of the network snapshots of the run in ``out`` (may be empty)."""
+    d = os.path.join(os.fspath(out), SNAPSHOTS)
+    if not os.path.isdir(d):
+        return {}
+    res = {}
+    for f in os.listdir(d):
+        if f.startswith("q_net_") and f.endswith(".pt") and f[6:-3].isdigit():
+            res[int(f[6:-3])] = os.path.join(d, f)
+    return dict(sorted(res.items()))
+
+
+def load_snapshot(path: str) -> dict:
+    """The network state dict stored in a snapshot (``weights_only`` loading; CheckpointError if bad)."""
+    st = load_checkpoint(path)
+    if "q_net" not in st:
+        raise CheckpointError(f"{path!r} is not a network snapshot (no 'q_net')")
+    return st["q_net"]
 
 
 class TrainingError(RuntimeError):
@@ -273,6 +302,13 @@ class Trainer:
 
     def save(self) -> None:
         save_checkpoint(self.checkpoint_path(), self.state_dict(), self.fingerprint())
+        self.save_snapshot()
+
+    def save_snapshot(self) -> None:
+        """Write the network's weights after ``len(rows)`` episodes (atomic, a few tens of kB)."""
+        e = len(self.rows)
+        save_checkpoint(snapshot_path(self.out, e), {"q_net": self.agent.q_net.state_dict()},
+                        {"snapshot": FORMAT_VERSION, "episode": e, "seed": int(self.opt.seed)})
 
     def resume(self) -> int:
         """Load ``out/checkpoint.pt`` (CheckpointError if missing, corrupt or of another configuration)."""
@@ -299,6 +335,8 @@ class Trainer:
             bar = tqdm(total=target, initial=min(len(self.rows), target), unit="ep", desc=f"train {self.preset.name}",
                        dynamic_ncols=True)
         self._write_csv()
+        if not self.rows:
+            self.save_snapshot()
         try:
             while len(self.rows) < target:
                 e = len(self.rows)

@@ -36,14 +36,14 @@ import numba
 from pnd.edges.base import positive
 from pnd.errors import GraphError
 from pnd.sph._common import DRHO, PRESSURE, SPHKind, need_density
-from pnd.sph.kernels import check_kernel, gradient_factor, monaghan_factor
+from pnd.sph.kernels import check_kernel, gradient_factor_scaled, monaghan_factor
 
 VISCOSITIES = (None, "monaghan", "morris")
 
 
 @functools.cache
 def _force_pair(kname, dim, pressure, visc, continuity):
-    fg = gradient_factor(kname, dim)
+    fg, _ = gradient_factor_scaled(kname, dim)
     PRESS = bool(pressure)
     MON = visc == "monaghan"
     MOR = visc == "morris"
@@ -52,28 +52,31 @@ def _force_pair(kname, dim, pressure, visc, continuity):
     IC = 1 if FORCE else 0  # index of drho in acc
     D = dim
 
-    # src/dst = (m, rho, p, v); p = (h, visc coefficient, b h^2, approach_only); acc = (f[, drho])
+    # src/dst = (m, rho, p, v); p = (h, visc coefficient, b h^2, approach_only, 1/h, C of the kernel gradient);
+    # acc = (f[, drho]).  Division and square root bound this loop (issue 6's facts), so the pair
+    # takes one division, 1/(rho_i rho_j), and shares it between the pressure and Morris terms.
     @numba.njit(inline="always")
     def pair(i, j, e, d, r, src, dst, ef, p, acc):
         if r > 0.0:
-            F = fg(r, p[0])
+            F = fg(r, p[4], p[5])
             mj = src[0][j]
-            rj = src[1][j]
             vr = 0.0
             for c in range(D):
                 vr += (dst[3][i, c] - src[3][j, c]) * d[c]
             if FORCE:
-                mi = dst[0][i]
+                mm = dst[0][i] * mj
                 ri = dst[1][i]
+                rj = src[1][j]
+                q = 1.0 / (ri * rj)
                 s = 0.0
                 if PRESS:
-                    s -= mi * mj * (dst[2][i] / (ri * ri) + src[2][j] / (rj * rj)) * F
+                    s -= mm * (dst[2][i] * rj * rj + src[2][j] * ri * ri) * (q * q) * F
                 if MON:
                     if p[3] == 0.0 or vr < 0.0:
-                        s += mi * mj * p[1] * vr / (0.5 * (ri + rj) * (r * r + p[2])) * F
+                        s += mm * p[1] * vr / (0.5 * (ri + rj) * (r * r + p[2])) * F
                 f = acc[0]
                 if MOR:
-                    cv = p[1] * mi * mj / (ri * rj) * F
+                    cv = p[1] * mm * q * F
                     for c in range(D):
                         f[i, c] += s * d[c] + cv * (dst[3][i, c] - src[3][j, c])
                 else:
@@ -225,7 +228,9 @@ class SPHForce(SPHKind):
 
     def params(self):
         self._need_dim()
-        return (self.h, self.coefficient, self.b * self.h * self.h, 1.0 if self.approach_only else 0.0)
+        _, scale = gradient_factor_scaled(self.kernel, self.dim)
+        return (self.h, self.coefficient, self.b * self.h * self.h, 1.0 if self.approach_only else 0.0,
+                1.0 / self.h, scale(self.h))
 
     def param_dict(self):
         d = {"h": self.h}
@@ -289,15 +294,15 @@ class ContinuityDensity(SPHForce):
 # --------------------------------------------------------------------------------------
 @functools.cache
 def _solid_pair(kname, dim, visc):
-    fg = gradient_factor(kname, dim)
+    fg, _ = gradient_factor_scaled(kname, dim)
     MOR = visc == "morris"
     D = dim
 
-    # src/dst = (m, v); p = (h, coefficient, b h^2)
+    # src/dst = (m, v); p = (h, coefficient, b h^2, 1/h, C of the kernel gradient)
     @numba.njit(inline="always")
     def pair(i, j, e, d, r, src, dst, ef, p, acc):
         if r > 0.0:
-            F = fg(r, p[0])
+            F = fg(r, p[3], p[4])
             c2 = p[1] * dst[0][i] * src[0][j] * F
             f = acc[0]
             if MOR:
@@ -361,7 +366,8 @@ class SolidViscosity(SPHKind):
             c = 2.0 * self.mu / self.rho0 ** 2
         else:
             c = self._a * self.h * self.c0 / self.rho0
-        return (self.h, c, self.b * self.h * self.h)
+        _, scale = gradient_factor_scaled(self.kernel, self.dim)
+        return (self.h, c, self.b * self.h * self.h, 1.0 / self.h, scale(self.h))
 
     def param_dict(self):
         return {"h": self.h, "rho0": self.rho0} | ({"mu": self.mu} if self.mu is not None else {"a": self.a})

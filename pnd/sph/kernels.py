@@ -197,6 +197,57 @@ def gradient_factor(name: str = "lucy", dim: int = 3):
     return _kernel(check_kernel(name, dim), int(dim))[2]
 
 
+@functools.cache
+def _scaled_gradient(name: str, dim: int):
+    c1 = norm_constant(name, dim, 1.0)
+    if name == "lucy" or (name == "wendland" and dim == 1):
+        K = -12.0 * c1
+
+        @numba.njit(inline="always")
+        def fgs(r, ih, C):
+            u = r * ih
+            if u >= 1.0:
+                return 0.0
+            a = 1.0 - u
+            return C * a * a
+    elif name == "cubic":
+        K = c1
+
+        @numba.njit(inline="always")
+        def fgs(r, ih, C):
+            q = 2.0 * r * ih
+            if q >= 2.0:
+                return 0.0
+            if q < 1.0:
+                return C * (9.0 * q - 12.0)
+            a = 2.0 - q
+            return -3.0 * C * a * a / q
+    else:
+        K = -20.0 * c1
+
+        @numba.njit(inline="always")
+        def fgs(r, ih, C):
+            u = r * ih
+            if u >= 1.0:
+                return 0.0
+            a = 1.0 - u
+            return C * a * a * a
+    return fgs, K
+
+
+def gradient_factor_scaled(name: str = "lucy", dim: int = 3):
+    """``(fgs, scale)``: ``fgs(r, 1/h, C) = (dW/dr)/r`` with the constant ``C = scale(h)`` precomputed.
+
+    The same values as :func:`gradient_factor`, but the divisions by ``h`` and
+    its powers leave the pair loop: a pair kind passes ``1/h`` (1/m) and
+    ``C`` (1/m^(d+2)) as parameters.  ``scale(h)`` is a plain Python function.
+    """
+    name = check_kernel(name, dim)
+    fgs, K = _scaled_gradient(name, int(dim))
+    d = int(dim)
+    return fgs, (lambda h: K / h ** (d + 2))
+
+
 # -- plain numpy versions (tests, plan-time quadrature) ---------------------------
 def w_numpy(name, dim, r, h):
     """Vectorised ``W(r, h)`` (numpy), same formulas as the numba kernels."""

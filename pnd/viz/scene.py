@@ -107,7 +107,7 @@ def _values(fr, color_by):
 
 def scene_image(obj, color_by="speed", show=None, highlight=None, camera=None, size=(1200, 800),
                 membrane=None, point_size=None, cmap="viridis", clim=None, title=None, background="white",
-                highlight_color="#ff00aa", box=True, opacity=None):
+                highlight_color="#ff00aa", box=True, opacity=None, highlight_label="highlight"):
     """Render a scene off-screen and return the picture as an ``(h, w, 3)`` uint8 array (see :func:`render_scene`)."""
     import pyvista as pv
 
@@ -206,7 +206,7 @@ def scene_image(obj, color_by="speed", show=None, highlight=None, camera=None, s
         hm = _highlight_mask(g, fr, highlight) & shown
         if hm.any():
             pl.add_mesh(pv.PolyData(P[hm]), color=highlight_color, render_points_as_spheres=True, point_size=point_size * 1.3)
-            flat.append(["highlight", highlight_color])
+            flat.append([highlight_label, highlight_color])
         if flat:
             pl.add_legend(flat, bcolor="white", border=True, size=(0.16, 0.045 * len(flat)), loc="upper right", face="circle")
         if title is None:
@@ -256,8 +256,9 @@ def render_scene(obj, path, color_by="speed", show=None, highlight=None, camera=
         Picture size in pixels.
     membrane : ``"points"``, ``"bonds"`` (default 2D) or ``"surface"`` (default 3D)
         How sets with bonds are drawn (bonds across a periodic boundary are not drawn).
-    point_size, cmap, clim, title, background, highlight_color, box, opacity
-        Styling (``point_size`` in pixels, automatic from the particle spacing).
+    point_size, cmap, clim, title, background, highlight_color, box, opacity, highlight_label
+        Styling (``point_size`` in pixels, automatic from the particle spacing;
+        ``highlight_label`` names the highlighted particles in the legend).
 
     Raises :class:`VizError` when nothing would be shown, for an unknown set
     or field, or a bad option.

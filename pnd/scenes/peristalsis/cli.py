@@ -1,8 +1,9 @@
-"""Command line of the peristalsis flagship: ``train``, ``evaluate``, ``info``.
+"""Command line of the peristalsis flagship: ``train``, ``evaluate``, ``render``, ``info``.
 
     python examples/peristalsis.py train --preset tiny --episodes 300 --seed 0 --out runs/tiny
     python examples/peristalsis.py train --out runs/tiny --episodes 600 --resume
     python examples/peristalsis.py evaluate runs/tiny --seeds 3
+    python examples/peristalsis.py render runs/tiny
     python examples/peristalsis.py info --preset laptop
 
 ``main(argv)`` returns the exit status (0 ok, 2 error); errors print one
@@ -53,11 +54,11 @@ def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="peristalsis", formatter_class=fmt,
                                  description="pnd flagship: a periodic flexible tube of particle-neuron duals filled with "
                                              "SPH fluid learns peristalsis by deep Q-learning (Alexiadis et al. 2020).")
-    sub = ap.add_subparsers(dest="command", required=True, metavar="{train,evaluate,info}")
+    sub = ap.add_subparsers(dest="command", required=True, metavar="{train,evaluate,render,info}")
 
     t = sub.add_parser("train", formatter_class=fmt, help="train the graph network with DQN",
                        description="Train; writes episodes.csv, summary.json, checkpoint.pt, training.png into --out.")
-    t.add_argument("--preset", default="tiny", choices=preset_names(), help="scene preset")
+    t.add_argument("--preset", default="laptop", choices=preset_names(), help="scene preset")
     t.add_argument("--episodes", type=int, default=None,
                    help=f"total episodes to reach (default %(default)s: per preset, {EPISODES})")
     t.add_argument("--seed", type=int, default=0, help="seed of the network weights and the agent")
@@ -97,6 +98,18 @@ def parser() -> argparse.ArgumentParser:
     e.add_argument("run", help="run directory holding checkpoint.pt")
     e.add_argument("--seeds", type=int, default=3, help="episodes (seeds) per policy")
     e.add_argument("--holds", default="1,2,3", help="hold times (actions per section) tried for the wave")
+
+    r = sub.add_parser("render", formatter_class=fmt, help="videos of the untrained, partly trained and trained policy",
+                       description="Writes RUN/videos/<stage>.mp4 (GIF without ffmpeg): one greedy episode per stage, "
+                                   "from the network snapshots the training saved.")
+    r.add_argument("run", help="run directory holding checkpoint.pt and snapshots/")
+    r.add_argument("--stages", default="untrained,partly,trained", help="comma-separated stages to render")
+    r.add_argument("--actions", type=int, default=None, help="actions per video (default %(default)s: the preset's episode)")
+    r.add_argument("--frames-per-action", type=int, default=5, help="frames rendered per neuron interval dT")
+    r.add_argument("--size", default="960x544", help="frame size WIDTHxHEIGHT in pixels")
+    r.add_argument("--format", choices=("mp4", "gif"), default=None,
+                   help="movie format (default %(default)s: mp4 when imageio-ffmpeg is installed, else gif)")
+    r.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     i = sub.add_parser("info", formatter_class=fmt, help="describe a preset: particles, dt limits, timing")
     i.add_argument("--preset", default="laptop", choices=preset_names(), help="scene preset")
@@ -147,6 +160,25 @@ def _evaluate(a):
     return 0
 
 
+def _render(a):
+    from pnd.scenes.peristalsis.render import render_run
+
+    stages = tuple(s.strip() for s in str(a.stages).split(",") if s.strip())
+    try:
+        w, h = (int(v) for v in str(a.size).lower().split("x"))
+    except ValueError:
+        raise ValueError(f"--size must be WIDTHxHEIGHT, got {a.size!r}") from None
+    if a.actions is not None and a.actions < 1:
+        raise ValueError(f"--actions must be >= 1, got {a.actions}")
+    if a.frames_per_action < 1:
+        raise ValueError(f"--frames-per-action must be >= 1, got {a.frames_per_action}")
+    res = render_run(a.run, stages=stages, actions=a.actions, frames_per_action=a.frames_per_action, size=(w, h),
+                     format=a.format, progress=not a.no_progress)
+    for k, v in res.items():
+        print(f"{k:9s} (episode {v['episode']}): {v['path']}")
+    return 0
+
+
 def _info(a):
     import time
 
@@ -179,7 +211,7 @@ def main(argv=None) -> int:
     ap = parser()
     a = ap.parse_args(argv)
     try:
-        return {"train": _train, "evaluate": _evaluate, "info": _info}[a.command](a)
+        return {"train": _train, "evaluate": _evaluate, "render": _render, "info": _info}[a.command](a)
     except (PndError, CheckpointError, TrainingError, ValueError, TypeError, OSError) as e:
         msg = str(e).splitlines()[0] if str(e) else type(e).__name__
         print(f"error: {msg}", file=sys.stderr)

@@ -219,6 +219,13 @@ class Preset:
             raise GraphError(f"{where}: hidden must be a non-empty sequence of positive integers, got {self.hidden!r}")
         if self.settle < 0:
             raise GraphError(f"{where}: settle must be >= 0 s, got {self.settle!r}")
+        if self.fluid and self.A_rep > 0 and self.f0 > math.pi * self.A_rep / self.r_rep:
+            # Eq. 4's force A pi/r0 sin(pi r/r0) is bounded; a membrane particle pushed harder than its
+            # maximum walks through the fluid and squeezes it out of the tube (seen at f0 x10 in tiny)
+            raise GraphError(f"{where}: the contraction force f0 = {self.f0:.4g} exceeds the strongest push of the "
+                             f"Eq. 4 repulsion, pi A_rep / r_rep = {math.pi * self.A_rep / self.r_rep:.4g}: the fluid "
+                             f"would be squeezed through the membrane; raise A_rep to at least "
+                             f"{self.f0 * self.r_rep / math.pi:.4g} J (or lower f0)")
         if self.fluid and self.fluid_gap >= self.radius:
             raise GraphError(f"{where}: fluid_gap {self.fluid_gap:g} m leaves no room inside radius {self.radius:g} m")
         return self

@@ -1,0 +1,123 @@
+"""The paper's three videos of a training run: untrained, partly trained, trained.
+
+``render_run("runs/tiny")`` rebuilds the run's scene (from its checkpoint),
+loads the network snapshot of each stage into the graph and records one
+greedy episode from the rest state as a movie:
+
+* ``untrained``: the weights before the first episode (snapshot 0);
+* ``partly``: the snapshot nearest to half of the episodes trained;
+* ``trained``: the last snapshot (the weights of the final checkpoint).
+
+The fluid is coloured by its axial velocity (m/s) and the membrane
+particles of the section the network contracts are highlighted, so the
+travelling wave (or its absence) is visible.  Movies go to
+``RUN/videos/<stage>.mp4`` (GIF when ffmpeg is missing), each written to a
+temporary name first (:class:`pnd.viz.Movie`).
+"""
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+STAGES = ("untrained", "partly", "trained")
+
+
+def stage_snapshots(out: str, stages=STAGES) -> dict[str, tuple[int, str]]:
+    """``{stage: (episode, path)}`` chosen from the run's snapshots (see the module docstring)."""
+    from pnd.learn.trainer import TrainingError, list_snapshots
+
+    snaps = list_snapshots(out)
+    if not snaps:
+        raise TrainingError(f"{os.fspath(out)!r} holds no network snapshots (snapshots/q_net_*.pt); "
+                            f"train it with this version of pnd first")
+    eps = np.array(list(snaps))
+    pick = {}
+    for s in stages:
+        if s == "untrained":
+            e = int(eps.min())
+        elif s == "trained":
+            e = int(eps.max())
+        elif s == "partly":
+            e = int(eps[np.argmin(np.abs(eps - eps.max() / 2))])
+        else:
+            raise TrainingError(f"unknown stage {s!r}; stages are {STAGES}")
+        pick[s] = (e, snaps[e])
+    return pick
+
+
+def record_episode(scene, policy, path, actions=None, frames_per_action: int = 5, size=(960, 544), fps=None,
+                   format=None, progress=None) -> str:
+    """Run ``actions`` actions of ``policy(obs, q) -> action`` from the rest state and write a movie.
+
+    ``frames_per_action`` frames are rendered per neuron interval dT, so the
+    movie plays ``fps / frames_per_action`` actions per second (default fps:
+    2 actions per second).  Returns the movie's path.
+    """
+    from pnd.viz import Movie
+
+    p = scene.preset
+    sim = scene.sim
+    n = int(actions or p.actions)
+    every = max(1, p.ticks_per_action // int(frames_per_action))
+    scene.restore(scene.rest)
+    movie = Movie(path, every=every, fps=fps or 2 * frames_per_action, format=format, size=size,
+                  color_by="speed", camera="xy" if p.dim == 2 else "iso", highlight_label="contracting")
+
+    def agent(_sim):
+        scene.apply(int(policy(scene.gates(), scene.q_values())))
+
+    def frame(_sim):
+        on = np.flatnonzero(scene.membrane["gate"] > 0.5)
+        movie.render_kwargs["highlight"] = ("membrane", on) if on.size else None
+        movie.render_kwargs["title"] = (f"{os.path.splitext(os.path.basename(path))[0]}   t = {sim.t:.2f} s   "
+                                        f"contracting: section {', '.join(str(int(s)) for s in np.unique(scene.section[on])) or '-'}")
+        movie.add_frame(sim)
+
+    h_agent = sim.add_hook(agent, at="neuron", name="render-agent")
+    h_frame = sim.add_hook(frame, every=every, at="post_tick", name="render-frame")
+    try:
+        from pnd.io.base import ensure_writable_dir
+
+        ensure_writable_dir(os.path.dirname(os.path.abspath(movie.path)))
+        it = range(n)
+        if progress:
+            from tqdm.auto import tqdm
+
+            it = tqdm(it, desc=progress, unit="action", leave=False)
+        for _ in it:
+            sim.run(p.ticks_per_action)
+            if sim.stopped:
+                raise RuntimeError("the physics stopped while recording")
+        movie.sim = None  # the frame hook already drew the last tick
+        return movie.close()
+    except BaseException:
+        movie.abort()
+        raise
+    finally:
+        sim.remove_hook(h_agent)
+        sim.remove_hook(h_frame)
+
+
+def render_run(out: str, stages=STAGES, actions=None, frames_per_action: int = 5, size=(960, 544), format=None,
+               progress: bool = True) -> dict[str, dict]:
+    """Write ``out/videos/<stage>.<mp4|gif>`` for every stage; returns ``{stage: {episode, path}}``."""
+    from pnd.learn.evaluate import scene_from_checkpoint
+    from pnd.learn.trainer import load_snapshot
+
+    picks = stage_snapshots(out, stages)
+    scene, _ = scene_from_checkpoint(out)
+    ext = "" if format is None else f".{format}"
+    res = {}
+    for stage, (ep, snap) in picks.items():
+        scene.network.load_state_dict(load_snapshot(snap))
+        path = os.path.join(os.fspath(out), "videos", f"{stage}{ext or '.mp4'}")
+        fmt = format or "auto"
+        written = record_episode(scene, lambda obs, q: int(np.argmax(q)), path, actions=actions,
+                                 frames_per_action=frames_per_action, size=size, format=fmt,
+                                 progress=f"{stage} (episode {ep})" if progress else None)
+        res[stage] = {"episode": ep, "path": written}
+    return res
+
+
+__all__ = ["STAGES", "record_episode", "render_run", "stage_snapshots"]
