@@ -19,6 +19,17 @@ tuples of fields named by ``src_reads``/``dst_reads``, ``p`` the tuple of
 parameters from :meth:`EdgeKind.params`, ``acc`` the tuple of destination
 fields named by ``writes`` + ``sets``.
 
+Optional Newton form, same signature, for a kind whose interaction is
+antisymmetric (forces) or symmetric (density rates) between the two ends::
+
+    pair_newton(i, j, e, d, r, src, dst, ef, p, acc)
+
+adds the pair's contribution to *both* ``i`` and ``j`` (the ``acc`` arrays
+belong to the one node set).  On an edge set from a whole node set to itself
+run on one thread, the framework then visits each pair once instead of twice
+(:func:`pnd.solver.loops.newton_loop`); the gather ``pair`` stays the
+reference and the parallel path.
+
 Per-node function (connectivity ``"self"``)::
 
     node(i, e, dst, ef, p, acc, length, periodic)
@@ -99,6 +110,7 @@ class EdgeKind:
     symmetric = True
     include_self = False
     pair = None
+    pair_newton = None
     node = None
     energy_pair = None
     energy_node = None

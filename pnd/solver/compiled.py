@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pnd.solver.loops import csr_from_pairs, csr_loop, node_loop
+from pnd.solver.loops import csr_from_pairs, csr_loop, newton_loop, newton_loop_parallel, node_loop, reduce_copies
 
 
 def _plain(fn):
@@ -88,10 +88,23 @@ class CompiledEdge:
         for dr in self.directions:
             self.calls.append(self._bind_direction(dr, law.pair, tuple(law.writes) + tuple(law.sets)))
 
+    def newton(self, dr) -> bool:
+        """Whether direction ``dr`` visits each pair once (:func:`pnd.solver.loops.newton_loop`):
+        the kind has a ``pair_newton`` and the edge set joins one whole node set to itself."""
+        es = self.es
+        return (getattr(es.law, "pair_newton", None) is not None and dr.src is dr.dst
+                and es.src.index is None and es.dst.index is None)
+
     def _bind_direction(self, dr, fn, acc_names, acc=None):
         law = self.es.law
         s, d = dr.src, dr.dst
-        loop = csr_loop(_plain(fn), self.dim, self.parallel, bool(law.include_self and s is d))
+        newton = acc is None and fn is law.pair and self.newton(dr)
+        if newton and self.parallel:
+            return self._bind_newton_parallel(dr, tuple(d.fields[f] for f in acc_names))
+        if newton:
+            loop = newton_loop(_plain(law.pair), _plain(law.pair_newton), self.dim, bool(law.include_self))
+        else:
+            loop = csr_loop(_plain(fn), self.dim, self.parallel, bool(law.include_self and s is d))
         xs, xd = s.fields["x"], d.fields["x"]
         src = tuple(s.fields[f] for f in law.src_reads)
         dst = tuple(d.fields[f] for f in law.dst_reads)
@@ -103,6 +116,30 @@ class CompiledEdge:
             return lambda: loop(xd, xs, L, per, nl.offsets, nl.indices, rc2, src, dst, ef, p, acc)
         off, ind = dr.offsets, dr.indices
         return lambda: loop(xd, xs, L, per, off, ind, rc2, src, dst, ef, p, acc)
+
+    def _bind_newton_parallel(self, dr, acc):
+        import numba
+
+        law = self.es.law
+        s = dr.src
+        T = max(1, numba.get_num_threads())
+        loop = newton_loop_parallel(_plain(law.pair), _plain(law.pair_newton), self.dim, bool(law.include_self), len(acc))
+        # one private copy of every accumulator per thread: the pair writes both of its ends
+        bufs = tuple(np.zeros((T,) + a.shape, dtype=a.dtype) for a in acc)
+        assert all(a.flags.c_contiguous for a in acc)  # fields are allocated contiguous: reshape gives views
+        flats = [(a.reshape(-1), b.reshape(T, -1)) for a, b in zip(acc, bufs)]
+        xs = s.fields["x"]
+        src = tuple(s.fields[f] for f in law.src_reads)
+        dst = tuple(s.fields[f] for f in law.dst_reads)
+        L, per, rc2, ef, p = self.L, self.per, dr.rc2, dr.ef, self.p
+
+        def call():
+            off, ind = dr.csr()  # read per call: a neighbour rebuild replaces the arrays
+            loop(xs, xs, L, per, off, ind, rc2, src, dst, ef, p, acc, bufs)
+            for a, b in flats:
+                reduce_copies(a, b)
+
+        return call
 
     def energy(self) -> float:
         """Potential energy (J) of this edge set, or NaN if the kind defines none."""

@@ -87,6 +87,119 @@ def csr_loop(pair, dim: int, parallel: bool, include_self: bool):
 
 
 @functools.cache
+def newton_loop(pair, pair_newton, dim: int, include_self: bool):
+    """Loop over each pair of a same-set CSR list once (``j > i``), calling ``pair_newton`` that
+    writes both ends: ``loop(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)``.
+
+    Half the pair evaluations of :func:`csr_loop`'s gather (Newton's third law, as LAMMPS'
+    half lists), at the price of scattered writes, so it always runs on one thread.  With
+    ``include_self`` the self pairs are visited first, in a pass of their own, with the gather
+    ``pair`` (a kind that *sets* a field on the self pair needs that before any neighbour adds).
+    """
+    sep = separation(dim)
+
+    @numba.njit(parallel=True, nogil=True)
+    def selfs(xd, L, per, n, src, dst, ef, p, acc):
+        for i in numba.prange(n):
+            pair(i, i, -1, sep(xd, xd, i, i, L, per), 0.0, src, dst, ef, p, acc)
+
+    @numba.njit(parallel=True, nogil=True)
+    def half(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc):
+        n = offsets.shape[0] - 1
+        # prange with one thread: numba's parfor lowering keeps the hot loop free of
+        # reference counting (see the module docstring); the wrapper pins one thread
+        for i in numba.prange(n):
+            for e in range(offsets[i], offsets[i + 1]):
+                j = indices[e]
+                if j > i:
+                    d = sep(xd, xs, i, j, L, per)
+                    r2 = 0.0
+                    for k in range(dim):
+                        r2 += d[k] * d[k]
+                    if r2 < rc2:
+                        pair_newton(i, j, e, d, np.sqrt(r2), src, dst, ef, p, acc)
+
+    @numba.njit(nogil=True)
+    def serial(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc):
+        n = numba.get_num_threads()
+        numba.set_num_threads(1)
+        if include_self:
+            selfs(xd, L, per, offsets.shape[0] - 1, src, dst, ef, p, acc)
+        half(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
+        numba.set_num_threads(n)
+
+    return serial
+
+
+@functools.cache
+def _views(n_acc: int):
+    """``views(bufs, t) -> tuple``: thread ``t``'s slice of each per-thread buffer (one per accumulator)."""
+    if n_acc == 1:
+        @numba.njit(inline="always")
+        def views(b, t):
+            return (b[0][t],)
+    elif n_acc == 2:
+        @numba.njit(inline="always")
+        def views(b, t):
+            return (b[0][t], b[1][t])
+    elif n_acc == 3:
+        @numba.njit(inline="always")
+        def views(b, t):
+            return (b[0][t], b[1][t], b[2][t])
+    else:
+        raise ValueError(f"newton_loop_parallel: {n_acc} accumulators (at most 3)")
+    return views
+
+
+@functools.cache
+def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc: int):
+    """The threaded :func:`newton_loop`: ``loop(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc, bufs)``.
+
+    ``bufs`` holds one zeroed per-thread copy of every accumulator (shape ``(T,) + acc.shape``):
+    block ``t`` of the destinations adds both ends of its pairs into copy ``t``, so no two
+    threads write the same memory.  The caller then sums the copies into ``acc`` (and zeroes
+    them) with :func:`reduce_copies`.  Equal to the serial loop up to the order of additions.
+    """
+    sep = separation(dim)
+    views = _views(n_acc)
+
+    @numba.njit(parallel=True, nogil=True)
+    def loop(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc, bufs):
+        n = offsets.shape[0] - 1
+        if include_self:
+            for i in numba.prange(n):
+                pair(i, i, -1, sep(xd, xd, i, i, L, per), 0.0, src, dst, ef, p, acc)
+        T = bufs[0].shape[0]
+        chunk = (n + T - 1) // T
+        for t in numba.prange(T):
+            acc_t = views(bufs, t)
+            for i in range(t * chunk, min(n, (t + 1) * chunk)):
+                for e in range(offsets[i], offsets[i + 1]):
+                    j = indices[e]
+                    if j > i:
+                        d = sep(xd, xs, i, j, L, per)
+                        r2 = 0.0
+                        for k in range(dim):
+                            r2 += d[k] * d[k]
+                        if r2 < rc2:
+                            pair_newton(i, j, e, d, np.sqrt(r2), src, dst, ef, p, acc_t)
+
+    return loop
+
+
+@numba.njit(parallel=True, nogil=True)
+def reduce_copies(flat, copies):
+    """``flat += copies.sum(axis=0)`` and ``copies[...] = 0`` (``flat`` 1D, ``copies`` ``(T, flat.size)``)."""
+    T = copies.shape[0]
+    for q in numba.prange(flat.shape[0]):
+        s = 0.0
+        for t in range(T):
+            s += copies[t, q]
+            copies[t, q] = 0.0
+        flat[q] += s
+
+
+@functools.cache
 def node_loop(node, parallel: bool):
     """Loop ``node`` over a subset: ``loop(idx, L, per, dst, ef, p, acc)``."""
 

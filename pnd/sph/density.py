@@ -30,7 +30,13 @@ def _summation_pair(kname, dim):
         else:
             acc[0][i] += src[0][j] * w(r, p[0])
 
-    return pair
+    @numba.njit(inline="always")
+    def pair_newton(i, j, e, d, r, src, dst, ef, p, acc):
+        wr = w(r, p[0])
+        acc[0][i] += src[0][j] * wr
+        acc[0][j] += src[0][i] * wr
+
+    return pair, pair_newton
 
 
 class SummationDensity(SPHKind):
@@ -54,7 +60,7 @@ class SummationDensity(SPHKind):
     symmetric = False
 
     def _make(self):
-        self.pair = _summation_pair(self.kernel, self.dim)
+        self.pair, self.pair_newton = _summation_pair(self.kernel, self.dim)
 
     def check(self, src, dst, graph):
         self._bind_dim(graph)

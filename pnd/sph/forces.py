@@ -53,39 +53,59 @@ def _force_pair(kname, dim, pressure, visc, continuity):
     D = dim
 
     # src/dst = (m, rho, p, v); p = (h, visc coefficient, b h^2, approach_only, 1/h, C of the kernel gradient);
-    # acc = (f[, drho]).  Division and square root bound this loop (issue 6's facts), so the pair
-    # takes one division, 1/(rho_i rho_j), and shares it between the pressure and Morris terms.
+    # acc = (f[, drho]).  One division per pair, 1/(rho_i rho_j), shared by the pressure and Morris terms.
+    @numba.njit(inline="always")
+    def terms(i, j, d, r, src, dst, p):
+        """(F, v_ij . x_ij, s, cv): f_i += s x_ij + cv v_ij and drho_i += m_j (v_ij . x_ij) F."""
+        F = fg(r, p[4], p[5])
+        vr = 0.0
+        for c in range(D):
+            vr += (dst[3][i, c] - src[3][j, c]) * d[c]
+        s = 0.0
+        cv = 0.0
+        if FORCE:
+            mm = dst[0][i] * src[0][j]
+            ri = dst[1][i]
+            rj = src[1][j]
+            q = 1.0 / (ri * rj)
+            if PRESS:
+                s -= mm * (dst[2][i] * rj * rj + src[2][j] * ri * ri) * (q * q) * F
+            if MON:
+                if p[3] == 0.0 or vr < 0.0:
+                    s += mm * p[1] * vr / (0.5 * (ri + rj) * (r * r + p[2])) * F
+            if MOR:
+                cv = p[1] * mm * q * F
+        return F, vr, s, cv
+
     @numba.njit(inline="always")
     def pair(i, j, e, d, r, src, dst, ef, p, acc):
         if r > 0.0:
-            F = fg(r, p[4], p[5])
-            mj = src[0][j]
-            vr = 0.0
-            for c in range(D):
-                vr += (dst[3][i, c] - src[3][j, c]) * d[c]
+            F, vr, s, cv = terms(i, j, d, r, src, dst, p)
             if FORCE:
-                mm = dst[0][i] * mj
-                ri = dst[1][i]
-                rj = src[1][j]
-                q = 1.0 / (ri * rj)
-                s = 0.0
-                if PRESS:
-                    s -= mm * (dst[2][i] * rj * rj + src[2][j] * ri * ri) * (q * q) * F
-                if MON:
-                    if p[3] == 0.0 or vr < 0.0:
-                        s += mm * p[1] * vr / (0.5 * (ri + rj) * (r * r + p[2])) * F
                 f = acc[0]
-                if MOR:
-                    cv = p[1] * mm * q * F
-                    for c in range(D):
-                        f[i, c] += s * d[c] + cv * (dst[3][i, c] - src[3][j, c])
-                else:
-                    for c in range(D):
-                        f[i, c] += s * d[c]
+                for c in range(D):
+                    f[i, c] += s * d[c] + cv * (dst[3][i, c] - src[3][j, c])
             if CONT:
-                acc[IC][i] += mj * vr * F
+                acc[IC][i] += src[0][j] * vr * F
 
-    return pair
+    # Newton form (one set with itself: src and dst are the same arrays): the pair's force is
+    # antisymmetric, its density rate symmetric with the other end's mass
+    @numba.njit(inline="always")
+    def pair_newton(i, j, e, d, r, src, dst, ef, p, acc):
+        if r > 0.0:
+            F, vr, s, cv = terms(i, j, d, r, src, dst, p)
+            if FORCE:
+                f = acc[0]
+                for c in range(D):
+                    fc = s * d[c] + cv * (dst[3][i, c] - src[3][j, c])
+                    f[i, c] += fc
+                    f[j, c] -= fc
+            if CONT:
+                a = vr * F
+                acc[IC][i] += src[0][j] * a
+                acc[IC][j] += dst[0][i] * a
+
+    return pair, pair_newton
 
 
 def monaghan_a(nu, h, c0, dim, kernel="lucy", b=0.01):
@@ -185,7 +205,8 @@ class SPHForce(SPHKind):
         self.dst_new = (PRESSURE,) + ((DRHO,) if self.continuity else ())
 
     def _make(self):
-        self.pair = _force_pair(self.kernel, self.dim, self.pressure, self.viscosity, self.continuity)
+        self.pair, self.pair_newton = _force_pair(self.kernel, self.dim, self.pressure, self.viscosity,
+                                                  self.continuity)
         if self.viscosity == "monaghan":
             if self.a is None:
                 self._a = monaghan_a(self.nu, self.h, self.c0, self.dim, self.kernel, self.b)

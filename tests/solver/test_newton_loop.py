@@ -1,0 +1,47 @@
+"""The Newton (half-list) path visits each pair once and gives the gather's answer to round-off."""
+import numpy as np
+import pytest
+
+import pnd
+from pnd import sph
+
+
+def _box(dim, density, viscosity, parallel, seed=0, gather=False):
+    rng = np.random.default_rng(seed)
+    n, dx, h = (7 if dim == 3 else 14), 6e-3, 9e-3
+    L = n * dx
+    x = np.indices((n,) * dim).reshape(dim, -1).T * dx + rng.normal(0, 8e-4, (n ** dim, dim))
+    g = pnd.Graph(dim, pnd.Box(np.zeros(dim), np.full(dim, L), periodic=(True,) * dim))
+    fl = g.add_nodes("fluid", pnd.Fluid, x=x % L, v=rng.normal(0, 1e-2, (n ** dim, dim)), m=1000.0 * dx ** dim,
+                     rho=1000.0 * (1 + 0.01 * rng.standard_normal(n ** dim)))
+    sph.fluid(g, fl, h=h, rho0=1000.0, c0=1.0, mu=0.1, viscosity=viscosity, density=density, kernel="lucy")
+    if gather:  # the reference: every pair visited from both ends
+        for es in g.edges.values():
+            es.law.pair_newton = None
+    return pnd.Simulation(g, dt=1e-4, parallel=parallel), fl
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("density,viscosity", [("continuity", "morris"), ("summation", "monaghan"),
+                                               ("summation", "morris")])
+@pytest.mark.parametrize("parallel", [False, True])
+def test_newton_equals_gather(dim, density, viscosity, parallel):
+    """Serial and threaded half-list passes against the gather (the same edge kinds, each pair twice)."""
+    import numba
+
+    half, fh = _box(dim, density, viscosity, parallel=parallel)
+    full, ff = _box(dim, density, viscosity, parallel=parallel, gather=True)
+    sph_edges = [ce for ce in half.edges if ce.conn == "radius"]
+    assert sph_edges and all(ce.newton(dr) for ce in sph_edges for dr in ce.directions)
+    assert not any(ce.newton(dr) for ce in full.edges for dr in ce.directions)
+    if parallel:
+        assert numba.get_num_threads() >= 1  # the threaded pass is exact for any thread count
+    for name in ("f", "rho") + (("drho",) if density == "continuity" else ()):
+        a, b = fh[name], ff[name]
+        np.testing.assert_allclose(a, b, rtol=1e-11, atol=1e-12 * np.abs(b).max())
+    # Newton's third law holds pair by pair on the half list: the total force is round-off
+    assert np.abs(fh["f"].sum(axis=0)).max() < 1e-12 * np.abs(fh["f"]).sum()
+    half.run(20)
+    full.run(20)
+    np.testing.assert_allclose(fh["x"], ff["x"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(fh["v"], ff["v"], rtol=1e-8, atol=1e-12)
