@@ -66,25 +66,39 @@ def _stats(recs):
         "wave_speed_cm_s": float(np.mean([r["wave_speed_cm_s"] for r in recs])),
         "leaked_particles": int(max(r["leaked"] for r in recs)),
         "episodes": len(recs),
+        "dimensionless_reward": [float(v) for v in D],
         "actions": [r["actions"] for r in recs],
     }
 
 
-def evaluate_scene(scene, seeds: int = 3, holds=(1, 2, 3), greedy: bool = True) -> dict:
-    """Evaluate the scene's current network (see the module docstring); returns the result dict."""
+def evaluate_scene(scene, seeds: int = 3, holds=(1, 2, 3), greedy: bool = True, progress: bool = False) -> dict:
+    """Evaluate the scene's current network (see the module docstring); returns the result dict.
+
+    ``progress``: a tqdm bar over the ``seeds x (greedy + random + len(holds))`` episodes.
+    """
     if seeds < 1:
         raise TrainingError(f"seeds must be >= 1, got {seeds!r}")
     rest = scene.rest
     out = {}
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=seeds * (int(greedy) + 1 + len(holds)), unit="ep", desc="evaluate", dynamic_ncols=True)
+
+    def episode(policy, s):
+        rec = run_episode(scene, policy, rest, noise=np.random.default_rng(s))[0]
+        if bar is not None:
+            bar.update(1)
+        return rec
+
     if greedy:
-        recs = [run_episode(scene, lambda obs, q: int(np.argmax(q)), rest, noise=np.random.default_rng(s))[0]
-                for s in range(seeds)]
+        recs = [episode(lambda obs, q: int(np.argmax(q)), s) for s in range(seeds)]
         out["greedy"] = _stats(recs)
     recs = []
     for s in range(seeds):
         rng = np.random.default_rng(10_000 + s)
-        recs.append(run_episode(scene, lambda obs, q, rng=rng: int(rng.integers(scene.n_actions)), rest,
-                                noise=np.random.default_rng(s))[0])
+        recs.append(episode(lambda obs, q, rng=rng: int(rng.integers(scene.n_actions)), s))
     out["random"] = _stats(recs)
     by_hold = {}
     best = None
@@ -98,11 +112,13 @@ def evaluate_scene(scene, seeds: int = 3, holds=(1, 2, 3), greedy: bool = True) 
                 k["n"] += 1
                 return a
 
-            recs.append(run_episode(scene, wave, rest, noise=np.random.default_rng(s))[0])
+            recs.append(episode(wave, s))
         st = _stats(recs)
         by_hold[str(h)] = st["dimensionless_reward_mean"]
         if best is None or st["dimensionless_reward_mean"] > best[1]["dimensionless_reward_mean"]:
             best = (h, st)
+    if bar is not None:
+        bar.close()
     out["wave"] = dict(best[1], hold=int(best[0]), dimensionless_reward_by_hold=by_hold)
     for name in ("greedy", "random"):
         if name in out:
@@ -111,10 +127,11 @@ def evaluate_scene(scene, seeds: int = 3, holds=(1, 2, 3), greedy: bool = True) 
     return out
 
 
-def evaluate(out: str, seeds: int = 3, holds=(1, 2, 3), write: bool = True) -> dict:
-    """Evaluate the run in directory ``out``; writes ``out/evaluation.json``."""
+def evaluate(out: str, seeds: int = 3, holds=(1, 2, 3), write: bool = True, progress: bool = False) -> dict:
+    """Evaluate the run in directory ``out``; writes ``out/evaluation.json`` and ``out/evaluation.png``
+    (the dimensionless reward of each policy: mean, standard deviation and every episode)."""
     scene, state = scene_from_checkpoint(out)
-    res = evaluate_scene(scene, seeds=seeds, holds=holds)
+    res = evaluate_scene(scene, seeds=seeds, holds=holds, progress=progress)
     res = {"run": os.fspath(out), "preset": scene.preset.name, "episodes_trained": int(state["episode"]),
            "seeds": int(seeds), "actions_per_episode": scene.preset.actions, "dT": scene.preset.dT, **res}
     if write:
@@ -123,6 +140,15 @@ def evaluate(out: str, seeds: int = 3, holds=(1, 2, 3), write: bool = True) -> d
         with open(tmp, "w") as f:
             json.dump(res, f, indent=2)
         os.replace(tmp, path)
+        try:
+            from pnd.viz.plots import bar_with_spread
+
+            bar_with_spread({("wave (hold %d)" % res["wave"]["hold"] if k == "wave" else k): res[k]["dimensionless_reward"]
+                             for k in ("greedy", "random", "wave")},
+                            os.path.join(os.fspath(out), "evaluation.png"), ylabel="dimensionless reward D",
+                            title=f"pnd peristalsis ({scene.preset.name}): {seeds} seeds, after {int(state['episode'])} episodes")
+        except ImportError:  # matplotlib is an optional extra; the JSON is the result
+            pass
     return res
 
 

@@ -87,6 +87,26 @@ def csr_loop(pair, dim: int, parallel: bool, include_self: bool):
 
 
 @functools.cache
+def _half_row(pair_newton, dim: int):
+    """``row(i, ...)``: the pairs ``(i, j > i)`` of row ``i`` within the cutoff, each given to ``pair_newton``."""
+    sep = separation(dim)
+
+    @numba.njit(inline="always")
+    def row(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc):
+        for e in range(offsets[i], offsets[i + 1]):
+            j = indices[e]
+            if j > i:
+                d = sep(xd, xs, i, j, L, per)
+                r2 = 0.0
+                for k in range(dim):
+                    r2 += d[k] * d[k]
+                if r2 < rc2:
+                    pair_newton(i, j, e, d, np.sqrt(r2), src, dst, ef, p, acc)
+
+    return row
+
+
+@functools.cache
 def newton_loop(pair, pair_newton, dim: int, include_self: bool):
     """Loop over each pair of a same-set CSR list once (``j > i``), calling ``pair_newton`` that
     writes both ends: ``loop(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)``.
@@ -103,21 +123,15 @@ def newton_loop(pair, pair_newton, dim: int, include_self: bool):
         for i in numba.prange(n):
             pair(i, i, -1, sep(xd, xd, i, i, L, per), 0.0, src, dst, ef, p, acc)
 
+    row = _half_row(pair_newton, dim)
+
     @numba.njit(parallel=True, nogil=True)
     def half(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc):
         n = offsets.shape[0] - 1
         # prange with one thread: numba's parfor lowering keeps the hot loop free of
         # reference counting (see the module docstring); the wrapper pins one thread
         for i in numba.prange(n):
-            for e in range(offsets[i], offsets[i + 1]):
-                j = indices[e]
-                if j > i:
-                    d = sep(xd, xs, i, j, L, per)
-                    r2 = 0.0
-                    for k in range(dim):
-                        r2 += d[k] * d[k]
-                    if r2 < rc2:
-                        pair_newton(i, j, e, d, np.sqrt(r2), src, dst, ef, p, acc)
+            row(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
 
     @numba.njit(nogil=True)
     def serial(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc):
@@ -162,6 +176,7 @@ def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc:
     """
     sep = separation(dim)
     views = _views(n_acc)
+    row = _half_row(pair_newton, dim)
 
     @numba.njit(parallel=True, nogil=True)
     def loop(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc, bufs):
@@ -174,15 +189,7 @@ def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc:
         for t in numba.prange(T):
             acc_t = views(bufs, t)
             for i in range(t * chunk, min(n, (t + 1) * chunk)):
-                for e in range(offsets[i], offsets[i + 1]):
-                    j = indices[e]
-                    if j > i:
-                        d = sep(xd, xs, i, j, L, per)
-                        r2 = 0.0
-                        for k in range(dim):
-                            r2 += d[k] * d[k]
-                        if r2 < rc2:
-                            pair_newton(i, j, e, d, np.sqrt(r2), src, dst, ef, p, acc_t)
+                row(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc_t)
 
     return loop
 

@@ -119,3 +119,8 @@ def test_evaluate_writes_the_keys(straight, tmp_path):
             assert key in data[k] and np.isfinite(data[k][key])
     assert res["wave"]["hold"] in (1, 2)
     assert res["wave"]["wave_speed_cm_s"] > 0
+    # the bar chart of the evaluation, and the per-episode values it draws
+    for k in ("greedy", "random", "wave"):
+        D = data[k]["dimensionless_reward"]
+        assert len(D) == 2 and np.mean(D) == pytest.approx(data[k]["dimensionless_reward_mean"])
+    assert os.path.getsize(os.path.join(out, "evaluation.png")) > 10_000

@@ -21,7 +21,7 @@ import sys
 # The paper decays over 30,000 episodes; the smaller presets learn in fewer
 # episodes, so their default decays over the part of a typical run shown here.
 EPSILON_EPISODES = {"paper": 30000, "laptop": 100, "tiny": 100}
-EPISODES = {"paper": 30000, "laptop": 150, "tiny": 150}
+EPISODES = {"paper": 30000, "laptop": 250, "tiny": 150}
 # Replay capacity: symmetry stores 10 transitions per step, so the small presets keep 50,000.
 REPLAY = {"paper": 10000, "laptop": 50000, "tiny": 50000}
 # Symmetry augmentation (pnd.learn.trainer.TrainOptions.symmetry): off for the paper's preset.
@@ -98,6 +98,7 @@ def parser() -> argparse.ArgumentParser:
     e.add_argument("run", help="run directory holding checkpoint.pt")
     e.add_argument("--seeds", type=int, default=3, help="episodes (seeds) per policy")
     e.add_argument("--holds", default="1,2,3", help="hold times (actions per section) tried for the wave")
+    e.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     r = sub.add_parser("render", formatter_class=fmt, help="videos of the untrained, partly trained and trained policy",
                        description="Writes RUN/videos/<stage>.mp4 (GIF without ffmpeg): one greedy episode per stage, "
@@ -150,13 +151,13 @@ def _evaluate(a):
     holds = tuple(int(h) for h in str(a.holds).split(",") if h.strip())
     if not holds or min(holds) < 1:
         raise ValueError(f"--holds must be positive integers, got {a.holds!r}")
-    res = evaluate(a.run, seeds=a.seeds, holds=holds)
+    res = evaluate(a.run, seeds=a.seeds, holds=holds, progress=not a.no_progress)
     for k in ("greedy", "random", "wave"):
         r = res[k]
         print(f"{k:7s} D = {r['dimensionless_reward_mean']:+.3f} +- {r['dimensionless_reward_std']:.3f}   "
               f"dx = {r['displacement_m'] * 1e3:+.1f} mm   wave speed {r['wave_speed_cm_s']:+.2f} cm/s   "
               f"leaked {r['leaked_particles']}" + (f"   (hold {r['hold']})" if k == "wave" else ""))
-    print(f"wrote {a.run}/evaluation.json")
+    print(f"wrote {a.run}/evaluation.json and evaluation.png")
     return 0
 
 
