@@ -18,6 +18,17 @@ def _hooke_pair(i, j, e, d, r, src, dst, ef, p, acc):
 
 
 @numba.njit(inline="always")
+def _hooke_newton(i, j, e, d, r, src, dst, ef, p, acc):
+    # the bond's force on both ends at once (each bond is visited once on the Newton path)
+    if r > 0.0:
+        s = -ef[1][e] * (r - ef[0][e]) / r
+        f = acc[0]
+        for c in range(len(d)):
+            f[i, c] += s * d[c]
+            f[j, c] -= s * d[c]
+
+
+@numba.njit(inline="always")
 def _hooke_energy(i, j, e, d, r, src, dst, ef, p, acc):
     # each bond is visited from both ends: half of U = k (r - r0)^2 / 2 each
     acc[0][i] += 0.25 * ef[1][e] * (r - ef[0][e]) ** 2
@@ -43,6 +54,7 @@ class Hooke(EdgeKind):
     dst_reads = ()
     writes = ("f",)
     pair = _hooke_pair
+    pair_newton = _hooke_newton
     energy_pair = _hooke_energy
 
     def __init__(self, k, r0=None):

@@ -98,7 +98,7 @@ class CompiledEdge:
     def _bind_direction(self, dr, fn, acc_names, acc=None):
         law = self.es.law
         s, d = dr.src, dr.dst
-        newton = acc is None and fn is law.pair and self.newton(dr)
+        newton = acc is None and _plain(fn) is _plain(law.pair) and self.newton(dr)
         if newton and self.parallel:
             return self._bind_newton_parallel(dr, tuple(d.fields[f] for f in acc_names))
         if newton:

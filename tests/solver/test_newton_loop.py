@@ -45,3 +45,30 @@ def test_newton_equals_gather(dim, density, viscosity, parallel):
     full.run(20)
     np.testing.assert_allclose(fh["x"], ff["x"], rtol=0, atol=1e-12)
     np.testing.assert_allclose(fh["v"], ff["v"], rtol=1e-8, atol=1e-12)
+
+
+@pytest.mark.parametrize("parallel", [False, True])
+def test_newton_bonds_equal_gather(parallel):
+    """Hooke bonds on a jittered periodic lattice: each bond once, the same forces as from both ends."""
+    from pnd.topology import grid_bonds
+
+    def build(gather):
+        rng = np.random.default_rng(3)
+        n, a = 12, 1e-2
+        x = np.indices((n, n)).reshape(2, -1).T * a + rng.normal(0, 1e-3, (n * n, 2))
+        g = pnd.Graph(2, pnd.Box(np.zeros(2), np.full(2, n * a), periodic=(True, True)))
+        lat = g.add_nodes("lattice", pnd.Solid, x=x % (n * a), m=1e-3)
+        pairs = grid_bonds((n, n), periodic=(True, True))
+        k = rng.uniform(0.5, 2.0, len(pairs))
+        es = g.connect(lat, "bond", lat, pnd.Hooke(k=k, r0=a), pairs=pairs)
+        if gather:
+            es.law.pair_newton = None
+        return pnd.Simulation(g, dt=1e-3, parallel=parallel), lat
+
+    half, lh = build(False)
+    full, lf = build(True)
+    assert half.edges[0].newton(half.edges[0].directions[0]) and not full.edges[0].newton(full.edges[0].directions[0])
+    np.testing.assert_allclose(lh["f"], lf["f"], rtol=1e-12, atol=1e-15 * np.abs(lf["f"]).max())
+    half.run(50)
+    full.run(50)
+    np.testing.assert_allclose(lh["x"], lf["x"], rtol=0, atol=1e-13)
