@@ -12,6 +12,12 @@ The tick (``step``), for tick index ``t`` (time ``t * dt``):
    accumulators zeroed; edge kernels in dependency order; stage 2;
 4. ``post_tick`` hooks due at ``t``.
 
+With ``adaptive=True`` the physics of step 3 runs as ``n`` equal sub-steps
+of ``dt / n`` (velocity Verlet each), ``n`` the smallest whole number that
+keeps ``dt / n`` within :meth:`stable_dt`, re-chosen every ``adaptive_every``
+ticks (the limits depend on the current speeds).  The tick, the neuron clock,
+hooks and guards keep the fixed ``dt``: ``dt`` becomes the largest step.
+
 Forces at the start of the first tick are computed when the simulation is
 built (and again by :meth:`Simulation.refresh` after a user edits the state).
 """
@@ -67,9 +73,20 @@ class Simulation:
         ``True`` use the defaults (every 100 ticks, raise), ``False`` none.
     allow_unstable : bool
         Run even if ``dt`` exceeds :meth:`stable_dt` (otherwise StabilityError).
+    adaptive : bool
+        Sub-step each tick so that every physics step stays within
+        :meth:`stable_dt` (see the module docstring); ``dt`` is then the
+        largest step (s).  ``sim.substeps`` is the current count.
+    adaptive_every : int
+        Ticks between re-evaluations of the stable dt in adaptive mode (one
+        evaluation costs about as much as a small scene's tick).
+    max_substeps : int
+        Adaptive mode refuses (StabilityError, before the tick) to split a
+        tick into more sub-steps than this.
     """
 
-    def __init__(self, graph, dt, dT=None, clocks=None, parallel=None, skin=0.2, guards=None, allow_unstable=False):
+    def __init__(self, graph, dt, dT=None, clocks=None, parallel=None, skin=0.2, guards=None, allow_unstable=False,
+                 adaptive=False, adaptive_every=20, max_substeps=1000):
         from pnd.solver.guards import Guards
 
         self.graph = graph
@@ -89,7 +106,16 @@ class Simulation:
             raise PlanError(f"Simulation: guards must be a pnd.solver.guards.Guards, True/None or False, got {guards!r}")
         self.guards = guards
         self.allow_unstable = bool(allow_unstable)
-        if not self.allow_unstable:
+        self.adaptive = bool(adaptive)
+        if int(adaptive_every) != adaptive_every or adaptive_every < 1:
+            raise PlanError(f"Simulation: adaptive_every must be a positive whole number of ticks, got {adaptive_every!r}")
+        if int(max_substeps) != max_substeps or max_substeps < 1:
+            raise PlanError(f"Simulation: max_substeps must be a positive integer, got {max_substeps!r}")
+        self.adaptive_every = int(adaptive_every)
+        self.max_substeps = int(max_substeps)
+        self.substeps = 1
+        self._stages = {}
+        if not self.allow_unstable and not self.adaptive:
             self.check_dt()
         if parallel is None:
             self._parallel = lambda n: n >= PARALLEL_THRESHOLD
@@ -181,12 +207,16 @@ class Simulation:
         self.plan = Plan(self.dt, dict(self.clocks), steps, {ns.name: tuple(ns.fields) for ns in g.nodes.values()})
         self._bind()
 
-    def _bind(self):
-        self._stage1, self._stage2 = [], []
+    def _bind_stages(self, dt):
+        s1, s2 = [], []
         for u in self.updaters:
-            a, b = u.bind(self.dt)
-            self._stage1 += a
-            self._stage2 += b
+            a, b = u.bind(dt)
+            s1 += a
+            s2 += b
+        return s1, s2
+
+    def _bind(self):
+        self._stage1, self._stage2 = self._bind_stages(self.dt)
         box = self.graph.box
         lo, L, per = box.lo, box.length, box.periodic_mask
         self._nl_args = []
@@ -247,17 +277,25 @@ class Simulation:
             for h in hooks:
                 if h.at == "neuron" and (t // k) % h.every == 0:
                     h.fn(self)
-        for c in self._stage1:
-            c()
-        for nl, xd, xs, lo, L, per in self._nl_args:
-            if nl.stale(xd, xs, L, per):
-                nl.update(xd, xs, lo, L, per, force=True)
-        for a in self._zero:
-            a.fill(0.0)
-        for c in self._edge_calls:
-            c()
-        for c in self._stage2:
-            c()
+        if self.adaptive:
+            if t % self.adaptive_every == 0:
+                self._choose_substeps()
+            n_sub = self.substeps
+        else:
+            n_sub = 1
+        s1, s2 = (self._stage1, self._stage2) if n_sub == 1 else self._stages[n_sub]
+        for _ in range(n_sub):
+            for c in s1:
+                c()
+            for nl, xd, xs, lo, L, per in self._nl_args:
+                if nl.stale(xd, xs, L, per):
+                    nl.update(xd, xs, lo, L, per, force=True)
+            for a in self._zero:
+                a.fill(0.0)
+            for c in self._edge_calls:
+                c()
+            for c in s2:
+                c()
         self.tick = t + 1
         if hooks:
             for h in hooks:
@@ -315,6 +353,20 @@ class Simulation:
         from pnd.solver.stability import stable_dt
 
         return stable_dt(self.graph)
+
+    def _choose_substeps(self) -> None:
+        """Adaptive mode: the number of sub-steps that keeps ``dt / n`` within the current stable dt."""
+        from pnd.errors import StabilityError
+
+        res = self.stable_dt()
+        n = 1 if res.limiting is None else max(1, math.ceil(self.dt / res.dt * (1 - 1e-12)))
+        if n > self.max_substeps:
+            raise StabilityError(
+                f"Simulation (adaptive): tick {self.tick} needs {n} sub-steps of dt = {self.dt:.4g} s "
+                f"(stable dt {res.dt:.4g} s set by {res.limiting}), more than max_substeps = {self.max_substeps}")
+        if n > 1 and n not in self._stages:
+            self._stages[n] = self._bind_stages(self.dt / n)
+        self.substeps = n
 
     def check_dt(self) -> None:
         """Raise StabilityError if ``dt`` exceeds the scene's stable dt, naming the criterion and node set."""
