@@ -99,6 +99,8 @@ class CompiledEdge:
         law = self.es.law
         s, d = dr.src, dr.dst
         newton = acc is None and _plain(fn) is _plain(law.pair) and self.newton(dr)
+        if newton and self.parallel and len(acc_names) > 3:  # the threaded pass has views for 1-3 accumulators
+            newton = False
         if newton and self.parallel:
             return self._bind_newton_parallel(dr, tuple(d.fields[f] for f in acc_names))
         if newton:

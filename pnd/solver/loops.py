@@ -7,7 +7,13 @@ shape serves both) or over a node subset.  Loops are made once per
 
 Per-pair functions are compiled with ``inline="always"``: letting LLVM decide
 made the generic loop up to 2.6x slower than a hand-written one; inlined it is
-within a few per cent (docs/performance.md).
+within a few per cent (measured on the fused SPH pass when these loops were
+written).
+
+Kinds with a Newton form (``pair_newton``) on one node set with itself get a
+half-visit loop instead (:func:`newton_loop`, :func:`newton_loop_parallel`):
+each pair once, both ends written, 1.55x faster on the SPH box
+(``docs/performance.md``).
 
 Every loop is compiled with ``parallel=True``, also the "serial" one: numba's
 parfor lowering passes the arrays of the field tuples into the loop body as
