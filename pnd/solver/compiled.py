@@ -30,7 +30,7 @@ class Direction:
 class CompiledEdge:
     """The callables of one physics edge set (force pass and, on request, energy pass)."""
 
-    def __init__(self, es, graph, parallel, nlists, skin):
+    def __init__(self, es, graph, parallel, nlists, skin, list_cutoff=None):
         self.es = es
         law = es.law
         self.dim = graph.dim
@@ -53,14 +53,21 @@ class CompiledEdge:
                 if law.symmetric:
                     self._add_bonds(d, s, pairs[:, 1], pairs[:, 0], bid, arrays)
         elif conn == "radius":
+            from pnd.solver.neighbours import NeighbourList, TransposedList
+
             rc = float(law.cutoff)
             ends = [(s, d)] + ([(d, s)] if (law.symmetric and not same) else [])
             for a, b in ends:
-                key = (a.name, b.name, rc)
+                # one list per set pair and cutoff group (list_cutoff): kinds with close cutoffs share it
+                # and test their own cutoff in the loop; the reverse of an existing list is transposed
+                rl = list_cutoff(rc, a.name, b.name) if list_cutoff else rc
+                key = (a.name, b.name, rl)
                 if key not in nlists:
-                    from pnd.solver.neighbours import NeighbourList
-
-                    nlists[key] = NeighbourList(rc, skin * rc, same=a is b, parallel=parallel(b.n))
+                    rev = (b.name, a.name, rl)
+                    if a is not b and rev in nlists and isinstance(nlists[rev], NeighbourList):
+                        nlists[key] = TransposedList(nlists[rev])
+                    else:
+                        nlists[key] = NeighbourList(rl, skin * rl, same=a is b, parallel=parallel(b.n))
                 self.directions.append(Direction(es, a, b, rc * rc, (), nlist=nlists[key]))
         elif conn == "self":
             self.idx = np.arange(d.n, dtype=np.int64) if es.dst.index is None else es.dst.index

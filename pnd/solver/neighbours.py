@@ -502,3 +502,65 @@ class NeighbourList:
         if self.offsets is None or self.offsets.size <= 1:
             return 0.0
         return float(self.indices.size) / float(self.offsets.size - 1)
+
+
+@numba.njit(cache=False)
+def _transpose_csr(offsets, indices, n_src):
+    """The CSR of the reverse direction: for every source ``j`` (``n_src`` of them) the destinations ``i``
+    that list it, sorted."""
+    n_dst = offsets.shape[0] - 1
+    counts = np.zeros(n_src + 1, dtype=np.int64)
+    for e in range(indices.shape[0]):
+        counts[indices[e] + 1] += 1
+    for j in range(n_src):
+        counts[j + 1] += counts[j]
+    out = np.empty(indices.shape[0], dtype=np.int64)
+    fill = counts[:-1].copy()
+    for i in range(n_dst):  # ascending i: each reverse row comes out sorted
+        for e in range(offsets[i], offsets[i + 1]):
+            j = indices[e]
+            out[fill[j]] = i
+            fill[j] += 1
+    return counts, out
+
+
+class TransposedList:
+    """The reverse direction of a :class:`NeighbourList` between two different sets, without a second search.
+
+    Holds the same pairs as ``forward`` with source and destination swapped; it is rebuilt (an O(entries)
+    transposition) whenever ``forward`` was rebuilt, so it must be updated after it.  Same interface as
+    :class:`NeighbourList` for the scheduler (``stale``, ``update``, ``offsets``, ``indices``).
+    """
+
+    def __init__(self, forward: NeighbourList):
+        if forward.same:
+            raise ValueError("TransposedList: the forward list joins a set to itself; it is its own transpose")
+        self.forward = forward
+        self.rcut, self.skin, self.same, self.parallel = forward.rcut, forward.skin, False, forward.parallel
+        self.offsets = None
+        self.indices = None
+        self.n_builds = 0
+        self._seen = -1
+
+    def stale(self, x_dst, x_src, length, periodic) -> bool:
+        return self.offsets is None or self._seen != self.forward.n_builds
+
+    def needs_rebuild(self, x_dst, x_src, length, periodic) -> bool:
+        return self.stale(x_dst, x_src, length, periodic)
+
+    def update(self, x_dst, x_src, lo, length, periodic, force=False) -> bool:
+        if not force and not self.stale(x_dst, x_src, length, periodic):
+            return False
+        fw = self.forward
+        if fw.offsets is None:
+            fw.update(x_src, x_dst, lo, length, periodic, force=True)
+        # the forward list's sources are this list's destinations
+        self.offsets, self.indices = _transpose_csr(fw.offsets, fw.indices, np.asarray(x_dst).shape[0])
+        self._seen = fw.n_builds
+        self.n_builds += 1
+        return True
+
+    def mean_neighbours(self) -> float:
+        if self.offsets is None or self.offsets.size <= 1:
+            return 0.0
+        return float(self.indices.size) / float(self.offsets.size - 1)

@@ -40,6 +40,30 @@ Waking numba's worker threads costs about 1-2 ms per parallel region on a
 2-core VM, more than a whole serial pass over a few thousand particles."""
 
 
+LIST_SHARE = 1.25
+"""Radius edges between the same two node sets share one neighbour list when their cutoffs are within
+this factor of the largest of the group (each kind still tests its own cutoff in the pair loop)."""
+
+
+def _list_cutoffs(edge_sets):
+    """``f(rc, a, b) -> list cutoff`` (m): the cutoff of the shared list that serves cutoff ``rc`` on ``(a, b)``."""
+    cuts: dict[frozenset, list] = {}
+    for es in edge_sets:
+        if es.connectivity != "radius":
+            continue
+        cuts.setdefault(frozenset((es.src.set.name, es.dst.set.name)), []).append(float(es.law.cutoff))
+    groups = {}
+    for pair, cs in cuts.items():
+        heads = []
+        for c in sorted(set(cs), reverse=True):
+            head = next((h for h in heads if c * LIST_SHARE >= h), None)
+            if head is None:
+                heads.append(c)
+                head = c
+            groups[(pair, c)] = head
+    return lambda rc, a, b: groups[(frozenset((a, b)), float(rc))]
+
+
 def _positive(name, v, unit):
     try:
         v = float(v)
@@ -183,10 +207,12 @@ class Simulation:
         # edges
         self.nlists = {}
         ordered = order_edges(phys)
-        self.edges = [CompiledEdge(es, g, self._parallel, self.nlists, self.skin) for es in ordered]
+        lc = _list_cutoffs(ordered)
+        self.edges = [CompiledEdge(es, g, self._parallel, self.nlists, self.skin, list_cutoff=lc) for es in ordered]
         for key, nl in self.nlists.items():
-            steps.append(PlanStep("neighbours", "physics", f"{key[0]} -> {key[1]}",
-                                  f"cell list, cutoff {key[2]:g} m + skin {nl.skin:g} m", ("x",)))
+            how = (f"transpose of {key[1]} -> {key[0]}" if getattr(nl, "forward", None) is not None
+                   else f"cell list, cutoff {key[2]:g} m + skin {nl.skin:g} m")
+            steps.append(PlanStep("neighbours", "physics", f"{key[0]} -> {key[1]}", how, ("x",)))
         zero = {}
         for ce in self.edges:
             for dr in ce.directions or [None]:
