@@ -560,7 +560,4 @@ class TransposedList:
         self.n_builds += 1
         return True
 
-    def mean_neighbours(self) -> float:
-        if self.offsets is None or self.offsets.size <= 1:
-            return 0.0
-        return float(self.indices.size) / float(self.offsets.size - 1)
+    mean_neighbours = NeighbourList.mean_neighbours
