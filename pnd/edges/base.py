@@ -26,9 +26,10 @@ antisymmetric (forces) or symmetric (density rates) between the two ends::
 
 adds the pair's contribution to *both* ``i`` and ``j`` (the ``acc`` arrays
 belong to the one node set).  On an edge set from a whole node set to itself
-run on one thread, the framework then visits each pair once instead of twice
-(:func:`pnd.solver.loops.newton_loop`); the gather ``pair`` stays the
-reference and the parallel path.
+the framework then visits each pair once instead of twice: on one thread
+directly (:func:`pnd.solver.loops.newton_loop`), on several with a private
+copy of the accumulators per thread (:func:`pnd.solver.loops.newton_loop_parallel`).
+The gather ``pair`` stays the definition (energy pass, edges between two sets).
 
 Per-node function (connectivity ``"self"``)::
 

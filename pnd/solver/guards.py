@@ -8,6 +8,7 @@ end with a penalty instead of crashing training.
 """
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -72,6 +73,22 @@ class Guards:
             v = getattr(self, name)
             if v is not None and not (np.isfinite(v) and v >= 0):
                 raise PlanError(f"Guards: {name} must be None or a finite number >= 0, got {v!r}")
+
+    @contextmanager
+    def relaxed(self, **values):
+        """Within the ``with`` block, use other check settings (e.g. ``density_tolerance=None``
+        while a known transient settles); the previous ones come back on exit, also on error."""
+        old = {}
+        for k, v in values.items():
+            if k not in ("finite", "density_tolerance", "escape_margin", "energy_growth"):
+                raise PlanError(f"Guards.relaxed: unknown check setting {k!r}")
+            old[k] = getattr(self, k)
+            setattr(self, k, v)
+        try:
+            yield self
+        finally:
+            for k, v in old.items():
+                setattr(self, k, v)
 
     # -- the checks ----------------------------------------------------------------
     def arm(self, sim):

@@ -90,12 +90,6 @@ def _kernel(name: str, dim: int):
             a = 1.0 - u
             return -12.0 * c1 / h ** (d + 1) * u * a * a
 
-        @numba.njit(inline="always")
-        def fgrad(r, h):
-            if r >= h:
-                return 0.0
-            a = 1.0 - r * (1.0 / h)
-            return -12.0 * c1 / h ** (d + 2) * a * a
 
     elif name == "cubic":
         @numba.njit(inline="always")
@@ -122,15 +116,6 @@ def _kernel(name: str, dim: int):
                 s += 12.0 * b * b
             return 0.5 * c1 / h ** (d + 1) * s   # 0.25 * C * ds/dq * dq/dr, dq/dr = 2/h
 
-        @numba.njit(inline="always")
-        def fgrad(r, h):
-            if r >= h:
-                return 0.0
-            q = 2.0 * r * (1.0 / h)
-            if q < 1.0:
-                return c1 / h ** (d + 2) * (9.0 * q - 12.0)
-            a = 2.0 - q
-            return -3.0 * c1 / h ** (d + 2) * a * a / q
 
     else:
         if dim == 1:
@@ -150,12 +135,6 @@ def _kernel(name: str, dim: int):
                 a = 1.0 - u
                 return -12.0 * c1 / (h * h) * u * a * a
 
-            @numba.njit(inline="always")
-            def fgrad(r, h):
-                if r >= h:
-                    return 0.0
-                a = 1.0 - r * (1.0 / h)
-                return -12.0 * c1 / (h * h * h) * a * a
         else:
             @numba.njit(inline="always")
             def w(r, h):
@@ -173,14 +152,8 @@ def _kernel(name: str, dim: int):
                 a = 1.0 - u
                 return -20.0 * c1 / h ** (d + 1) * u * a * a * a
 
-            @numba.njit(inline="always")
-            def fgrad(r, h):
-                if r >= h:
-                    return 0.0
-                a = 1.0 - r * (1.0 / h)
-                return -20.0 * c1 / h ** (d + 2) * a * a * a
 
-    return w, dwdr, fgrad
+    return w, dwdr
 
 
 def kernel(name: str = "lucy", dim: int = 3):
@@ -193,8 +166,22 @@ def kernel(name: str = "lucy", dim: int = 3):
 
 def gradient_factor(name: str = "lucy", dim: int = 3):
     """``fgrad(r, h) = (dW/dr) / r`` (1/m^(d+2)) as a numba inline function, with no division by ``r``
-    (finite at ``r = 0``); ``grad_i W_ij = fgrad(r_ij, h) x_ij``.  What the SPH pair functions use."""
-    return _kernel(check_kernel(name, dim), int(dim))[2]
+    (finite at ``r = 0``); ``grad_i W_ij = fgrad(r_ij, h) x_ij``.  The same function as
+    :func:`gradient_factor_scaled` (which the SPH pair functions use, with ``1/h`` and its
+    constant passed in), for callers that hold only ``h``."""
+    return _gradient_factor(check_kernel(name, dim), int(dim))
+
+
+@functools.cache
+def _gradient_factor(name: str, dim: int):
+    fgs, K = _scaled_gradient(name, dim)
+    d2 = dim + 2
+
+    @numba.njit(inline="always")
+    def fgrad(r, h):
+        return fgs(r, 1.0 / h, K / h ** d2)
+
+    return fgrad
 
 
 @functools.cache
@@ -238,7 +225,7 @@ def _scaled_gradient(name: str, dim: int):
 def gradient_factor_scaled(name: str = "lucy", dim: int = 3):
     """``(fgs, scale)``: ``fgs(r, 1/h, C) = (dW/dr)/r`` with the constant ``C = scale(h)`` precomputed.
 
-    The same values as :func:`gradient_factor`, but the divisions by ``h`` and
+    :func:`gradient_factor` is this function with ``h`` passed instead; here the divisions by ``h`` and
     its powers leave the pair loop: a pair kind passes ``1/h`` (1/m) and
     ``C`` (1/m^(d+2)) as parameters.  ``scale(h)`` is a plain Python function.
     """

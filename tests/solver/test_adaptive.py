@@ -56,7 +56,8 @@ def test_substeps_follow_the_speed():
     assert sim.substeps == 1
     fl["v"][:, 0] = 9.0 * c0  # a uniform translation: no force changes, only the CFL limit
     sim.run(5)
-    assert sim.substeps == math.ceil(5e-4 / sim.stable_dt().dt * (1 - 1e-12)) > 1
+    # the acoustic criterion, 0.25 (h/2) / (c0 + v_max) = 1.125e-4 s, splits dt = 5e-4 s into 5
+    assert sim.substeps == math.ceil(5e-4 / (0.25 * (h / 2) / (c0 + 9.0 * c0))) == 5
     fl["v"][:, 0] = 0.0
     sim.run(5)
     assert sim.substeps == 1

@@ -61,3 +61,18 @@ def test_energy_growth_guard():
 def test_bad_guard_settings(kw):
     with pytest.raises(pnd.PlanError):
         pnd.Guards(**kw)
+
+
+def test_relaxed_settings_come_back_also_after_an_error():
+    from pnd.errors import PlanError
+    from pnd.solver.guards import Guards
+
+    g = Guards(density_tolerance=0.1)
+    with pytest.raises(RuntimeError):
+        with g.relaxed(density_tolerance=None, energy_growth=0.5):
+            assert g.density_tolerance is None and g.energy_growth == 0.5
+            raise RuntimeError("inside")
+    assert g.density_tolerance == 0.1 and g.energy_growth is None
+    with pytest.raises(PlanError, match="unknown check setting 'densty'"):
+        with g.relaxed(densty=None):
+            pass

@@ -89,7 +89,6 @@ def record_episode(scene, policy, path, actions=None, frames_per_action: int = 5
             sim.run(p.ticks_per_action)
             if sim.stopped:
                 raise RuntimeError("the physics stopped while recording")
-        movie.sim = None  # the frame hook already drew the last tick
         return movie.close()
     except BaseException:
         movie.abort()

@@ -21,6 +21,8 @@ Metadata: ``scene.section`` (section of every membrane particle),
 """
 from __future__ import annotations
 
+import contextlib
+
 import numpy as np
 
 import pnd
@@ -218,11 +220,7 @@ class Scene:
         # The initial lattice has a free-surface density deficit of up to ~17 % at the fluid's edge
         # (summation density) that settling removes; the density guard watches the runs, not this
         # transient.  Every other guard stays on.
-        g = sim.guards
-        tol = None if g is None else g.density_tolerance
-        if g is not None:
-            g.density_tolerance = None
-        try:
+        with sim.guards.relaxed(density_tolerance=None) if sim.guards is not None else contextlib.nullcontext():
             while done < n:
                 m = min(every, n - done)
                 sim.run(m)
@@ -230,9 +228,6 @@ class Scene:
                 for ns in self.graph.nodes.values():
                     if "v" in ns.fields and ns.kind.moves:
                         ns.fields["v"][...] = 0.0
-        finally:
-            if g is not None:
-                g.density_tolerance = tol
         sim.tick = 0
         sim.refresh()
 
