@@ -29,9 +29,7 @@ raise ImportError with the install command (``pip install "ray[default]"``).
 """
 from __future__ import annotations
 
-import numpy as np
-
-from pnd.envs.vector import WORKER_ENV, BatchedEnv, EnvRunner, env_kwargs_for, limit_threads
+from pnd.envs.vector import WORKER_ENV, BatchedEnv, EnvRunner, limit_threads, per_env_kwargs
 
 INSTALL = 'pip install "ray[default]"'
 
@@ -91,14 +89,7 @@ class RayVectorEnv(BatchedEnv):
     def __init__(self, num_envs: int, preset="laptop", env_kwargs=None, env_kwargs_list=None, address=None,
                  num_cpus_per_env: float = 1.0, init_kwargs=None, timeout: float = 600.0, **overrides):
         ray = _ray()
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
-            raise ValueError(f"RayVectorEnv: num_envs must be a positive integer, got {num_envs!r}")
-        base = env_kwargs_for(preset, env_kwargs, **overrides)
-        if env_kwargs_list is not None and len(env_kwargs_list) != num_envs:
-            raise ValueError(f"RayVectorEnv: env_kwargs_list has {len(env_kwargs_list)} entries for {num_envs} envs")
-        kws = [dict(base, **(env_kwargs_list[i] if env_kwargs_list else {})) for i in range(num_envs)]
-        for kw in kws:
-            kw.pop("render_mode", None)
+        base, kws = per_env_kwargs("RayVectorEnv", num_envs, preset, env_kwargs, env_kwargs_list, **overrides)
         self._setup_spaces(num_envs, base)
         self.closed = False
         self._actors = []

@@ -277,6 +277,20 @@ def env_kwargs_for(preset, env_kwargs=None, **overrides) -> dict:
     return kw
 
 
+def per_env_kwargs(owner: str, num_envs, preset, env_kwargs=None, env_kwargs_list=None, **overrides) -> tuple:
+    """``(base, [kwargs per env])`` for a vector env named ``owner``: checks ``num_envs`` and the length of
+    ``env_kwargs_list``, merges each entry over the preset's keyword arguments, drops ``render_mode``."""
+    if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+        raise ValueError(f"{owner}: num_envs must be a positive integer, got {num_envs!r}")
+    base = env_kwargs_for(preset, env_kwargs, **overrides)
+    if env_kwargs_list is not None and len(env_kwargs_list) != num_envs:
+        raise ValueError(f"{owner}: env_kwargs_list has {len(env_kwargs_list)} entries for {num_envs} envs")
+    kws = [dict(base, **(env_kwargs_list[i] if env_kwargs_list else {})) for i in range(num_envs)]
+    for kw in kws:
+        kw.pop("render_mode", None)
+    return base, kws
+
+
 class BatchedEnv(VectorEnv):
     """Batching, seeding and same-step autoreset over ``num_envs`` runners (subclasses move the messages)."""
 
@@ -387,20 +401,14 @@ class PeristalsisVectorEnv(BatchedEnv):
 
     def __init__(self, num_envs: int, preset="laptop", context: str | None = None, env_kwargs=None,
                  env_kwargs_list=None, timeout: float = 600.0, **overrides):
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
-            raise ValueError(f"PeristalsisVectorEnv: num_envs must be a positive integer, got {num_envs!r}")
+        base, kws = per_env_kwargs("PeristalsisVectorEnv", num_envs, preset, env_kwargs, env_kwargs_list, **overrides)
         if context is None:
             context = "spawn"
         if context not in CONTEXTS:
             raise ValueError(f"PeristalsisVectorEnv: context must be one of {CONTEXTS}, got {context!r}")
         if context == "warm" and not hasattr(os, "fork"):
             raise ValueError("PeristalsisVectorEnv: context='warm' needs os.fork; use context='spawn'")
-        base = env_kwargs_for(preset, env_kwargs, **overrides)
-        if env_kwargs_list is not None and len(env_kwargs_list) != num_envs:
-            raise ValueError(f"PeristalsisVectorEnv: env_kwargs_list has {len(env_kwargs_list)} entries for {num_envs} envs")
-        kws = [dict(base, **(env_kwargs_list[i] if env_kwargs_list else {})) for i in range(num_envs)]
         for kw in kws:
-            kw.pop("render_mode", None)
             if "scene" in kw:
                 raise ValueError("PeristalsisVectorEnv: workers build their own scenes; do not pass scene=")
         self._setup_spaces(num_envs, base)

@@ -50,6 +50,17 @@ def test_collect_matches_a_local_rollout(envs):
 
 
 def test_errors_are_reported():
+    from pnd.envs.vector import per_env_kwargs
+
+    for bad in (0, 1.5, True):
+        with pytest.raises(ValueError, match="PeristalsisVectorEnv: num_envs must be a positive integer"):
+            PeristalsisVectorEnv(bad, preset="tiny")
+    with pytest.raises(ValueError, match="env_kwargs_list has 1 entries for 2 envs"):
+        PeristalsisVectorEnv(2, preset="tiny", env_kwargs_list=[{}])
+    base, kws = per_env_kwargs("X", 2, "tiny", {"render_mode": "rgb_array", "noise": 1e-3},
+                               [{"scene_seed": 1}, {"scene_seed": 2}], actions=3)
+    assert base["render_mode"] == "rgb_array" and all("render_mode" not in k for k in kws)
+    assert [k["scene_seed"] for k in kws] == [1, 2] and all(k["actions"] == 3 and k["preset"] == "tiny" for k in kws)
     with pytest.raises(ValueError, match="context must be one of"):
         PeristalsisVectorEnv(1, preset="tiny", context="thread")
     with pytest.raises(RuntimeError, match="worker 0 failed: ValueError: PeristalsisEnv: reward must be"):
