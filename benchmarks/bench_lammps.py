@@ -53,12 +53,25 @@ def run(names, threads, pnd_rows):
         if not key or pr["code"] != "pnd":
             continue
         kind, size, density = key
-        deck = decks.sph_box(size, density=density, steps=max(10, int(2e6 / pr["n_particles"])))
+        steps = max(10, int(2e6 / pr["n_particles"]))
+        if kind == "tube":
+            import bench_tube
+
+            steps = bench_tube.lammps_steps(pr["n_particles"])
+            deck = bench_tube.lammps_deck(size, steps=steps)
+        else:
+            deck = decks.sph_box(size, density=density, steps=steps)
         r = lrun.run_lammps(deck, ranks=pr["threads"], exe=EXE, timeout=300)
         lr = _lammps_row(pr["scene"], r, pr["threads"])
         lr["ratio_pnd_over_lammps"] = pr["particle_steps_per_s"] / lr["particle_steps_per_s"]
         pr["ratio_pnd_over_lammps"] = lr["ratio_pnd_over_lammps"]
         rows.append(lr)
+        if kind == "tube" and pr["threads"] == 1:
+            chk = bench_tube.same_physics(size, steps, r["thermo"])
+            print(f"{pr['scene']}: kinetic energy after {steps} steps from the same start, pnd / LAMMPS - 1: "
+                  f"fluid {chk['rel_diff_fluid']:.2e}, membrane {chk['rel_diff_membrane']:.2e}")
+            rows.append({"scene": f"{pr['scene']} check", "code": "pnd-vs-lammps", "threads": 1,
+                         "n_particles": pr["n_particles"], "neighbours": None, "particle_steps_per_s": None, **chk})
         print(f"{pr['scene']:<34} threads {pr['threads']}: pnd {pr['particle_steps_per_s']:.3g}, LAMMPS "
               f"{lr['particle_steps_per_s']:.3g} particle-steps/s ({r.get('parallel')}), ratio {lr['ratio_pnd_over_lammps']:.2f}")
     if any(r.get("lammps_key") for r in pnd_rows):

@@ -21,6 +21,17 @@ Choices the paper does not give (documented here, not taken from it):
   the first batches are not dominated by a handful of transitions.
 * ``train_every = 1``: one gradient step every ``train_every`` observed
   environment steps (1 = one gradient step per environment step).
+* ``n_step = 1``: the TD target of Eq. 5 bootstraps after one reward; ``n > 1``
+  folds the next n rewards into the target (:mod:`pnd.learn.nstep`).  The
+  laptop preset's training uses 2 (see ``docs/paper-parameters.md``).
+* ``reward_scale = 1``: rewards are multiplied by it before they are stored, so
+  Q-values are in units of ``1 / reward_scale`` rewards.  Adam's step does not
+  shrink with the gradient, so late in training the Q-values jitter by an
+  amount set by ``lr``, not by the rewards; when the gaps between actions'
+  Q-values are smaller than that jitter (laptop: gaps ~0.01, Q ~0.1) the
+  greedy policy flips between near-tied actions.  Scaling the rewards up
+  makes the gaps large against the jitter without changing the optimal
+  policy.  The laptop preset's training uses 10.
 * ``seed = 0``: seeds the agent's own numpy Generator (exploration and replay
   sampling).
 """
@@ -60,6 +71,10 @@ class DQNConfig:
     target_update: gradient steps between target synchronisations.
     learning_starts: transitions in the buffer before training begins.
     train_every: environment steps per gradient step (1 = every step).
+    n_step: rewards in the TD target before it bootstraps (1 = Eq. 5;
+        positive integer; :mod:`pnd.learn.nstep`).
+    reward_scale: factor applied to every reward before it is stored
+        (dimensionless, > 0); Q-values are in scaled units.
     seed: seed of the agent's numpy Generator.
     """
 
@@ -81,6 +96,8 @@ class DQNConfig:
     target_update: int = 100
     learning_starts: int = 64
     train_every: int = 1
+    n_step: int = 1
+    reward_scale: float = 1.0
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -90,6 +107,8 @@ class DQNConfig:
                 object.__setattr__(self, f.name, float(getattr(self, f.name)))
         if not (0.0 <= self.gamma < 1.0):
             raise ValueError(f"DQNConfig: gamma must lie in [0, 1), got {self.gamma!r}")
+        if not (self.reward_scale > 0 and self.reward_scale < float("inf")):
+            raise ValueError(f"DQNConfig: reward_scale must be a finite number > 0, got {self.reward_scale!r}")
         if not self.lr > 0:
             raise ValueError(f"DQNConfig: lr must be > 0, got {self.lr!r}")
         for name in ("adam_beta1", "adam_beta2"):
@@ -106,7 +125,8 @@ class DQNConfig:
             v = getattr(self, name)
             if not (0.0 <= v <= 1.0):
                 raise ValueError(f"DQNConfig: {name} must lie in [0, 1], got {v!r}")
-        for name in ("epsilon_episodes", "replay_capacity", "batch_size", "target_update", "train_every"):
+        for name in ("epsilon_episodes", "replay_capacity", "batch_size", "target_update", "train_every",
+                     "n_step"):
             v = getattr(self, name)
             if v <= 0:
                 raise ValueError(f"DQNConfig: {name} must be > 0, got {v!r}")

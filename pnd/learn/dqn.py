@@ -8,6 +8,8 @@ the target network is a ``copy.deepcopy`` of it.
 
 TD target (paper Eq. 5/6):
 ``y = r + gamma * max_a' Q_target(s', a') * (1 - done)``, loss ``mean((y - Q(s, a))**2)``.
+With ``n_step = k > 1`` the stored ``r`` is the discounted sum of the next k
+rewards and the bootstrap is discounted by ``gamma ** k`` (:mod:`pnd.learn.nstep`).
 """
 from __future__ import annotations
 
@@ -19,6 +21,7 @@ import torch
 from torch import nn
 
 from .config import DQNConfig
+from .nstep import NStepAccumulator
 from .replay import Batch, ReplayBuffer
 from .schedule import LinearEpsilon
 
@@ -42,6 +45,11 @@ class DQNAgent:
     obs_dim:
         Observation length; if None it is inferred from the first ``Linear``
         layer's ``in_features`` (required when the module has none).
+    augment:
+        Optional symmetry of the task: ``augment(obs, action, next_obs)``
+        returns an iterable of equivalent ``(obs, action, next_obs)`` triples
+        with the same reward; each is stored in the replay buffer before the
+        transition itself (ignored without replay).
 
     Counters (all plain ints, saved in :meth:`state_dict`):
     ``episode`` (finished episodes, drives the epsilon schedule),
@@ -49,7 +57,7 @@ class DQNAgent:
     """
 
     def __init__(self, q_net: nn.Module, n_actions: int, config: DQNConfig | None = None,
-                 obs_dim: int | None = None):
+                 obs_dim: int | None = None, augment=None):
         if not isinstance(q_net, nn.Module):
             raise TypeError(f"DQNAgent: q_net must be a torch.nn.Module, got {type(q_net).__name__}")
         if isinstance(n_actions, (bool, np.bool_)) or not isinstance(n_actions, (int, np.integer)) or n_actions <= 0:
@@ -76,6 +84,8 @@ class DQNAgent:
             for p in self.target_net.parameters():
                 p.requires_grad_(False)
         self.replay = ReplayBuffer(cfg.replay_capacity, self.obs_dim) if cfg.replay else None
+        self.augment = augment
+        self.nstep = NStepAccumulator(cfg.n_step, cfg.gamma)
         self.schedule = LinearEpsilon(cfg.epsilon_start, cfg.epsilon_end, cfg.epsilon_episodes)
         self.rng = np.random.default_rng(cfg.seed)
         self.episode = 0
@@ -88,9 +98,17 @@ class DQNAgent:
         """Exploration probability of the current episode (from the schedule)."""
         return self.schedule.value(self.episode)
 
-    def end_episode(self) -> None:
-        """Advance the episode counter (moves the epsilon schedule)."""
+    def end_episode(self) -> dict | None:
+        """Advance the episode counter (moves the epsilon schedule).
+
+        With ``n_step > 1`` the transitions still waiting for rewards are stored
+        first, bootstrapping from the last observation (the end of an episode
+        is a time limit, not a terminal state); with replay no gradient step is
+        taken, without replay one step on them (its metrics are returned).
+        """
+        m = self._store(self.nstep.flush())
         self.episode += 1
+        return m
 
     def _obs_tensor(self, obs) -> torch.Tensor:
         t = torch.as_tensor(np.asarray(obs, dtype=np.float32), device=self.device)
@@ -139,23 +157,37 @@ class DQNAgent:
         bootstrapping); an episode cut by a time limit is not terminal.
         With replay, a gradient step is taken once ``len(replay) >=
         learning_starts`` and every ``train_every`` environment steps; without
-        replay the step is taken on this single transition (every
-        ``train_every`` steps).  Returns the metrics of the step or None.
+        replay the step is taken on the transitions this one completes (this
+        single transition when ``n_step = 1``), every ``train_every`` steps.
+        ``reward`` is the environment's; it is stored times ``reward_scale``.
+        Returns the metrics of the step or None.
         """
         if not (0 <= int(action) < self.n_actions):
             raise ValueError(f"DQNAgent.observe: action {action!r} out of range [0, {self.n_actions})")
         self.env_steps += 1
         due = self.env_steps % self.config.train_every == 0
+        if self.config.reward_scale != 1.0:
+            reward = float(reward) * self.config.reward_scale
+        ready = self.nstep.push(obs, action, reward, next_obs, done)
         if self.replay is not None:
-            self.replay.add(obs, action, reward, next_obs, done)
+            self._store(ready)
             if due and len(self.replay) >= self.config.learning_starts:
                 return self.train_step()
             return None
-        if due:
-            o = np.asarray(obs, dtype=np.float32).reshape(1, -1)
-            no = np.asarray(next_obs, dtype=np.float32).reshape(1, -1)
-            return self._train_on(Batch(o, np.array([int(action)], dtype=np.int64),
-                                        np.array([float(reward)]), no, np.array([bool(done)])))
+        if due and ready:
+            return self._train_on(_batch_of(ready))
+        return None
+
+    def _store(self, transitions) -> dict | None:
+        """Put completed transitions (and their symmetric copies) into the replay buffer;
+        without replay, train on them as one batch and return the metrics."""
+        if self.replay is None:
+            return self._train_on(_batch_of(transitions)) if transitions else None
+        for t in transitions:
+            if self.augment is not None:
+                for o, a, no in self.augment(t.obs, t.action, t.next_obs):
+                    self.replay.add(o, a, t.reward, no, t.done, t.steps)
+            self.replay.add(t.obs, t.action, t.reward, t.next_obs, t.done, t.steps)
         return None
 
     def train_step(self) -> dict:
@@ -176,7 +208,12 @@ class DQNAgent:
         with torch.no_grad():
             boot = self.target_net if self.target_net is not None else self.q_net
             next_max = self._q(boot, nxt).max(dim=1).values
-            target = rew + cfg.gamma * next_max * (1.0 - done)
+            if cfg.n_step == 1 or batch.steps is None:
+                discount = cfg.gamma
+            else:
+                discount = torch.as_tensor(cfg.gamma ** batch.steps.astype(np.float64), dtype=torch.float32,
+                                           device=dev)
+            target = rew + discount * next_max * (1.0 - done)
         q = self._q(self.q_net, obs).gather(1, act.unsqueeze(1)).squeeze(1)
         if cfg.loss == "mse":
             loss = torch.nn.functional.mse_loss(q, target)
@@ -214,6 +251,7 @@ class DQNAgent:
             "optimizer": copy.deepcopy(self.optimizer.state_dict()),
             "replay": None if self.replay is None else self.replay.state_dict(),
             "schedule": self.schedule.state_dict(),
+            "nstep": self.nstep.state_dict(),
             "episode": self.episode,
             "env_steps": self.env_steps,
             "grad_steps": self.grad_steps,
@@ -231,6 +269,8 @@ class DQNAgent:
             raise ValueError(f"DQNAgent.load_state_dict: unsupported state format {state.get('format')!r}")
         mine = self.config.to_dict()
         saved = dict(state["config"])
+        for k, v in DQNConfig().to_dict().items():  # fields added later take their defaults
+            saved.setdefault(k, v)
         diff = sorted(k for k in set(mine) | set(saved) if mine.get(k) != saved.get(k))
         if diff:
             detail = ", ".join(f"{k}: saved {saved.get(k)!r} vs agent {mine.get(k)!r}" for k in diff)
@@ -247,11 +287,20 @@ class DQNAgent:
         if self.replay is not None:
             self.replay.load_state_dict(state["replay"])
         self.schedule.load_state_dict(state["schedule"])
+        if "nstep" in state:
+            self.nstep.load_state_dict(state["nstep"])
         self.episode = int(state["episode"])
         self.env_steps = int(state["env_steps"])
         self.grad_steps = int(state["grad_steps"])
         self.rng.bit_generator.state = copy.deepcopy(state["numpy_rng"])
         torch.set_rng_state(state["torch_rng"])
+
+
+def _batch_of(ts) -> Batch:
+    return Batch(np.stack([np.asarray(t.obs, dtype=np.float32).reshape(-1) for t in ts]),
+                 np.array([t.action for t in ts], dtype=np.int64), np.array([t.reward for t in ts]),
+                 np.stack([np.asarray(t.next_obs, dtype=np.float32).reshape(-1) for t in ts]),
+                 np.array([t.done for t in ts]), np.array([t.steps for t in ts], dtype=np.int64))
 
 
 def _clone_sd(sd: dict) -> dict:

@@ -23,6 +23,9 @@ class Batch:
     action: int64 (B,) index of the action taken.
     reward: float64 (B,) reward received for the transition.
     done: bool (B,) True if ``next_obs`` is terminal (no bootstrapping).
+    steps: int64 (B,) rewards folded into ``reward`` (1 for a one-step
+        transition; see :mod:`pnd.learn.nstep`): the bootstrap is discounted by
+        ``gamma ** steps``.
     """
 
     obs: np.ndarray
@@ -30,6 +33,7 @@ class Batch:
     reward: np.ndarray
     next_obs: np.ndarray
     done: np.ndarray
+    steps: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.action)
@@ -59,6 +63,7 @@ class ReplayBuffer:
         self.action = np.zeros(self.capacity, dtype=np.int64)
         self.reward = np.zeros(self.capacity, dtype=np.float64)
         self.done = np.zeros(self.capacity, dtype=bool)
+        self.steps = np.ones(self.capacity, dtype=np.int64)
         self._pos = 0  # index the next transition is written to
         self._size = 0  # number of valid transitions (<= capacity)
 
@@ -73,14 +78,16 @@ class ReplayBuffer:
             )
         return a
 
-    def add(self, obs, action: int, reward: float, next_obs, done: bool) -> None:
-        """Store one transition, overwriting the oldest once full."""
+    def add(self, obs, action: int, reward: float, next_obs, done: bool, steps: int = 1) -> None:
+        """Store one transition, overwriting the oldest once full (``steps``: rewards folded
+        into ``reward``, 1 for a one-step transition)."""
         i = self._pos
         self.obs[i] = self._check_obs(obs, "obs")
         self.next_obs[i] = self._check_obs(next_obs, "next_obs")
         self.action[i] = int(action)
         self.reward[i] = float(reward)
         self.done[i] = bool(done)
+        self.steps[i] = int(steps)
         self._pos = (i + 1) % self.capacity
         self._size = min(self._size + 1, self.capacity)
 
@@ -96,7 +103,8 @@ class ReplayBuffer:
         if isinstance(batch_size, bool) or int(batch_size) != batch_size or batch_size <= 0:
             raise ValueError(f"ReplayBuffer.sample: batch_size must be a positive integer, got {batch_size!r}")
         idx = rng.integers(0, self._size, size=int(batch_size))
-        return Batch(self.obs[idx], self.action[idx], self.reward[idx], self.next_obs[idx], self.done[idx])
+        return Batch(self.obs[idx], self.action[idx], self.reward[idx], self.next_obs[idx], self.done[idx],
+                     self.steps[idx])
 
     # -- persistence -------------------------------------------------------
     def state_dict(self) -> dict:
@@ -115,6 +123,7 @@ class ReplayBuffer:
             "action": torch.from_numpy(self.action[:n].copy()),
             "reward": torch.from_numpy(self.reward[:n].copy()),
             "done": torch.from_numpy(self.done[:n].copy()),
+            "steps": torch.from_numpy(self.steps[:n].copy()),
         }
 
     def load_state_dict(self, state: dict) -> None:
@@ -129,7 +138,10 @@ class ReplayBuffer:
         if not (0 <= n <= self.capacity and 0 <= pos < self.capacity):
             raise ValueError(f"ReplayBuffer.load_state_dict: invalid size={n} / pos={pos}")
         for name, dtype in (("obs", np.float32), ("next_obs", np.float32), ("action", np.int64),
-                            ("reward", np.float64), ("done", np.bool_)):
+                            ("reward", np.float64), ("done", np.bool_), ("steps", np.int64)):
+            if name == "steps" and name not in state:  # saved before n-step returns: all one-step
+                self.steps[...] = 1
+                continue
             arr = state[name]
             arr = arr.numpy() if isinstance(arr, torch.Tensor) else np.asarray(arr)
             if arr.shape[0] != n:

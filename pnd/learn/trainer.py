@@ -238,7 +238,8 @@ class Trainer:
         self.dqn = dqn if dqn.seed == int(options.seed) else dqn.replace(seed=int(options.seed))
         self.scene = scene if scene is not None else peristalsis.Scene(self.preset, seed=options.seed)
         torch.manual_seed(int(options.seed))
-        self.agent = DQNAgent(self.scene.network, self.scene.n_actions, self.dqn, obs_dim=self.preset.n_sections)
+        self.agent = DQNAgent(self.scene.network, self.scene.n_actions, self.dqn, obs_dim=self.preset.n_sections,
+                              augment=self._rotations if options.symmetry else None)
         self.start_state = self.scene.rest
         self.rows: list[dict] = []
         self.out = os.fspath(options.out)
@@ -269,11 +270,13 @@ class Trainer:
         bits = (a >> np.arange(n)) & 1
         return int(np.dot(np.roll(bits, k), 1 << np.arange(n)))
 
+    def _rotations(self, obs, action, next_obs):
+        """The tube is periodic: a transition shifted by k sections is as valid as the original."""
+        for k in range(1, self.preset.n_sections):
+            yield np.roll(obs, k), self._shift_action(action, k), np.roll(next_obs, k)
+
     def _learn(self, obs, action, reward, next_obs):
         ag = self.agent
-        if self.opt.symmetry and ag.replay is not None:
-            for k in range(1, self.preset.n_sections):
-                ag.replay.add(np.roll(obs, k), self._shift_action(action, k), reward, np.roll(next_obs, k), False)
         m = ag.observe(obs, action, reward, next_obs, done=False)
         if m is not None and ag.replay is not None:
             for _ in range(self.opt.updates_per_step - 1):

@@ -130,8 +130,8 @@ def _fold(d, length, half, periodic):
 
 @numba.njit(inline="always", cache=False)
 def _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
-               lo3, periodic3, length3, r2, same, out, base, write):
-    """Count (and, if ``write``, store from ``out[base]``) the neighbours of dst ``i``."""
+               lo3, periodic3, length3, r2, same, out, base, write, cap):
+    """Count (and, if ``write``, store the first ``cap`` from ``out[base]``) the neighbours of dst ``i``."""
     dim = x_dst.shape[1]
     n0 = ncell[0]
     n1 = ncell[1]
@@ -211,7 +211,7 @@ def _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
                         j = order[k]
                         if same and j == i:
                             continue
-                        if write:
+                        if write and cnt < cap:
                             out[base + cnt] = j
                         cnt += 1
     return cnt
@@ -228,7 +228,7 @@ def _count_impl(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs
     for t in numba.prange(n):
         i = dorder[t]
         counts[i] = _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
-                               lo3, periodic3, length3, r2, same, dummy, 0, False)
+                               lo3, periodic3, length3, r2, same, dummy, 0, False, 0)
     return counts
 
 
@@ -238,19 +238,48 @@ def _fill_impl(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
     for t in numba.prange(n):
         i = dorder[t]
         s = offsets[i]
-        _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
-                   lo3, periodic3, length3, r2, same, indices, s, True)
         e = offsets[i + 1]
-        if e - s > 32:
-            indices[s:e].sort()
-        else:  # insertion sort: rows are short
-            for a in range(s + 1, e):
-                v = indices[a]
-                b = a - 1
-                while b >= s and indices[b] > v:
-                    indices[b + 1] = indices[b]
-                    b -= 1
-                indices[b + 1] = v
+        _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
+                   lo3, periodic3, length3, r2, same, indices, s, True, e - s)
+        _sort_row(indices, s, e)
+
+
+@numba.njit(inline="always", cache=False)
+def _sort_row(indices, s, e):
+    if e - s > 32:
+        indices[s:e].sort()
+    else:  # insertion sort: rows are short
+        for a in range(s + 1, e):
+            v = indices[a]
+            b = a - 1
+            while b >= s and indices[b] > v:
+                indices[b + 1] = indices[b]
+                b -= 1
+            indices[b + 1] = v
+
+
+# One pass instead of count-then-fill, when the longest row is known to within a margin (the
+# previous build's): every row is written into a slab of ``cap`` slots, counted beyond it, and
+# compacted.  A row longer than ``cap`` makes the caller fall back to the two passes.
+def _fill_capped_impl(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
+                      lo3, periodic3, length3, r2, same, cap, slab):
+    n = x_dst.shape[0]
+    counts = np.zeros(n, dtype=np.int64)
+    for t in numba.prange(n):
+        i = dorder[t]
+        counts[i] = _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
+                               lo3, periodic3, length3, r2, same, slab, i * cap, True, cap)
+    return counts
+
+
+def _compact_impl(counts, cap, slab, offsets, indices):
+    n = counts.shape[0]
+    for i in numba.prange(n):
+        s = offsets[i]
+        c = counts[i]
+        for k in range(c):
+            indices[s + k] = slab[i * cap + k]
+        _sort_row(indices, s, s + c)
 
 
 # One Python body, two compilations: prange is a plain range in the serial one.
@@ -258,6 +287,13 @@ _count_serial = numba.njit(cache=False)(_count_impl)
 _count_parallel = numba.njit(parallel=True, cache=False)(_count_impl)
 _fill_serial = numba.njit(cache=False)(_fill_impl)
 _fill_parallel = numba.njit(parallel=True, cache=False)(_fill_impl)
+_fill_capped_serial = numba.njit(cache=False)(_fill_capped_impl)
+_fill_capped_parallel = numba.njit(parallel=True, cache=False)(_fill_capped_impl)
+_compact_serial = numba.njit(cache=False)(_compact_impl)
+_compact_parallel = numba.njit(parallel=True, cache=False)(_compact_impl)
+
+#: largest slab (entries) of the one-pass build; beyond it the two passes use less memory
+SLAB_MAX = 1 << 24
 
 
 @numba.njit(cache=False)
@@ -333,7 +369,7 @@ def _grid(x_dst, x_src, lo, length, periodic, r, n_total):
     return origin, cell, ncell, noff, offs
 
 
-def build_csr(x_dst, x_src, lo, length, periodic, rcut, same, parallel=False):
+def build_csr(x_dst, x_src, lo, length, periodic, rcut, same, parallel=False, cap=None):
     """Radius neighbour list of ``x_src`` around ``x_dst`` as destination-major CSR.
 
     Parameters
@@ -356,6 +392,11 @@ def build_csr(x_dst, x_src, lo, length, periodic, rcut, same, parallel=False):
     parallel : bool
         Run the count and fill passes with ``numba.prange`` over destinations
         (worth it for large sets only; the result is identical).
+    cap : int or None
+        Expected longest row.  Given, the rows are found in one pass into a
+        slab of ``cap`` slots each and compacted (half the distance tests of
+        count-then-fill); if a row turns out longer, the two passes run.  The
+        result is the same either way.
 
     Returns
     -------
@@ -398,6 +439,18 @@ def build_csr(x_dst, x_src, lo, length, periodic, rcut, same, parallel=False):
     lo3 = np.zeros(3)
     lo3[:dim] = lo
     r2 = rcut * rcut
+    if cap is not None and 0 < cap and n_dst * int(cap) <= SLAB_MAX:
+        cap = int(cap)
+        slab = np.empty(n_dst * cap, dtype=np.int64)
+        once = _fill_capped_parallel if parallel else _fill_capped_serial
+        counts = once(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
+                      lo3, periodic3, length3, r2, same, cap, slab)
+        if counts.max() <= cap:
+            offsets = np.zeros(n_dst + 1, dtype=np.int64)
+            np.cumsum(counts, out=offsets[1:])
+            indices = np.empty(offsets[-1], dtype=np.int64)
+            (_compact_parallel if parallel else _compact_serial)(counts, cap, slab, offsets, indices)
+            return offsets, indices
     count = _count_parallel if parallel else _count_serial
     fill = _fill_parallel if parallel else _fill_serial
     counts = count(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
@@ -438,6 +491,7 @@ class NeighbourList:
         self.offsets = None
         self.indices = None
         self.n_builds = 0
+        self._cap = None
         self._x_dst0 = None
         self._x_src0 = None
         self._length0 = None
@@ -486,7 +540,11 @@ class NeighbourList:
         if not force and not self.needs_rebuild(x_dst, x_src, length, periodic):
             return False
         self.offsets, self.indices = build_csr(x_dst, x_src, lo, length, periodic,
-                                               self.rcut + self.skin, self.same, self.parallel)
+                                               self.rcut + self.skin, self.same, self.parallel, cap=self._cap)
+        # the next build's slab: the longest row now plus a margin for the particles that gather
+        # while they move less than the skin (a longer row only costs the two-pass fallback)
+        longest = int(np.diff(self.offsets).max()) if self.offsets.size > 1 else 0
+        self._cap = longest + max(4, longest // 4)
         length = np.asarray(length, dtype=np.float64).reshape(-1)
         dim = length.size
         self._x_dst0 = _as_positions(x_dst, dim, "x_dst").copy()

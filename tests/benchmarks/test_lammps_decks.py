@@ -212,3 +212,40 @@ def test_tiny_bonded_and_membrane_run(lmp, tmp_path):
     d = decks.membrane_fluid(**sc, active=(1,), steps=10, thermo=5)
     r = lrun.run_lammps(d, 1, exe=lmp, workdir=tmp_path / "m", timeout=60)
     assert r["n_particles"] == d.n_particles and r["thermo"]["Step"][-1] == 10
+
+
+@pytest.fixture(scope="module")
+def laptop_subset_deck():
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import bench_tube
+
+    return bench_tube, bench_tube.lammps_deck("laptop", steps=200)
+
+
+def test_tube_deck_is_the_built_pnd_scene(laptop_subset_deck):
+    """The LAMMPS tube holds pnd's particles, bonds and rest lengths, masses, and contracts section 0
+    with f0 towards the axis; it uses continuity density (LAMMPS' rhosum is not Lucy in 3D)."""
+    bench_tube, d = laptop_subset_deck
+    from pnd.scenes.peristalsis import geometry, get_preset
+
+    p = get_preset("laptop", **bench_tube.LAMMPS_SUBSET)
+    _, bonds, _, _ = geometry.membrane(p)
+    data = d.files["data.tube_laptop"].splitlines()
+    assert f"{1032 + 1600} atoms" in data and f"{len(bonds)} bonds" in data
+    assert d.params["n_membrane"] == p.n_around * p.n_along and d.params["density"] == "continuity"
+    assert d.params["f0"] == p.f0 and d.params["active"] == (0,)
+    assert "sph/rhosum" not in d.text and "sph/taitwater" in d.text
+    r0 = np.array(d.params["bond_r0"])
+    assert r0.min() > 0.9 * p.ring_spacing and r0.max() < 1.2 * p.around_spacing  # settled rest lengths
+    grp = [ln for ln in d.text.splitlines() if ln.startswith("group") and "sec0" in ln]
+    assert grp == ["group           sec0 molecule 1"]
+
+
+def test_tube_same_physics_as_pnd(laptop_subset_deck, lmp, tmp_path):
+    """From the same start, LAMMPS and pnd give the same kinetic energies after 200 steps (0.1 s:
+    the contracting section has reached the fluid)."""
+    bench_tube, d = laptop_subset_deck
+    r = lrun.run_lammps(d, 1, exe=lmp, workdir=tmp_path, timeout=120)
+    chk = bench_tube.same_physics("laptop", 200, r["thermo"])
+    assert chk["lammps_ke_fluid"] > 1e-6
+    assert chk["rel_diff_membrane"] < 0.02 and chk["rel_diff_fluid"] < 0.1, chk

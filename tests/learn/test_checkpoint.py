@@ -42,11 +42,15 @@ def _assert_identical(a, b):
     assert torch.equal(a["torch_draw"], b["torch_draw"])
 
 
-def test_resume_is_bitwise_identical(tmp_path):
+@pytest.mark.parametrize("n_step", [1, 3])
+def test_resume_is_bitwise_identical(tmp_path, n_step):
+    """Mid-episode, so with n_step = 3 two transitions still wait for their rewards in the checkpoint."""
     path = tmp_path / "agent.pt"
+    cfg = CFG.replace(n_step=n_step)
     # run A: K steps, checkpoint, K more
-    agent_a, env_a = DQNAgent(mlp(0), N, CFG), WaveEnv()
+    agent_a, env_a = DQNAgent(mlp(0), N, cfg), WaveEnv()
     env_a.run(agent_a, K)
+    assert len(agent_a.nstep) == (2 if n_step == 3 else 0)
     assert agent_a.grad_steps > 0 and 0.0 < agent_a.epsilon < 1.0 and env_a.t != 0
     save_checkpoint(path, {"agent": agent_a.state_dict(), "env": env_a.state_dict()}, FP)
     env_a.run(agent_a, K)
@@ -54,7 +58,7 @@ def test_resume_is_bitwise_identical(tmp_path):
 
     # run B: fresh network with a different init, resumed from the checkpoint
     net_b = mlp(123)
-    agent_b, env_b = DQNAgent(net_b, N, CFG), WaveEnv()
+    agent_b, env_b = DQNAgent(net_b, N, cfg), WaveEnv()
     assert not torch.equal(net_b[0].weight, agent_a.q_net[0].weight)
     state = load_checkpoint(path, expect_fingerprint=dict(FP))
     agent_b.load_state_dict(state["agent"])

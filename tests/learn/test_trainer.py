@@ -124,3 +124,20 @@ def test_evaluate_writes_the_keys(straight, tmp_path):
         D = data[k]["dimensionless_reward"]
         assert len(D) == 2 and np.mean(D) == pytest.approx(data[k]["dimensionless_reward_mean"])
     assert os.path.getsize(os.path.join(out, "evaluation.png")) > 10_000
+
+
+def test_train_defaults_per_preset_and_explicit_values():
+    """The README's default command trains laptop with two-step returns and rewards x10; tiny and paper
+    keep the paper's one-step target and unscaled rewards; explicit options win."""
+    from pnd.scenes.peristalsis.cli import parser, train_setup
+
+    opt, cfg = train_setup(parser().parse_args(["train"]))
+    assert (opt.preset, opt.episodes, opt.symmetry) == ("laptop", 250, True)
+    assert (cfg.n_step, cfg.reward_scale, cfg.epsilon_episodes, cfg.gamma) == (2, 10.0, 100, 0.5)
+    for preset in ("tiny", "paper"):
+        _, cfg = train_setup(parser().parse_args(["train", "--preset", preset]))
+        assert (cfg.n_step, cfg.reward_scale) == (1, 1.0)
+    _, cfg = train_setup(parser().parse_args(["train", "--n-step", "3", "--reward-scale", "2.5"]))
+    assert (cfg.n_step, cfg.reward_scale) == (3, 2.5)
+    with pytest.raises(ValueError, match="n_step"):
+        train_setup(parser().parse_args(["train", "--n-step", "0"]))

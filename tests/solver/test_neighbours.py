@@ -32,11 +32,14 @@ def check(x_dst, x_src, lo, length, periodic, rcut, same):
     per = np.asarray(periodic, dtype=np.uint8)
     ref_o, ref_i = brute_csr(x_dst, x_src, length, per, rcut, same)
     out = {}
+    longest = int(np.diff(ref_o).max()) if ref_o.size > 1 else 0
+    # cap: the one-pass build with a slab per row; one slot short of the longest row must fall back
     for parallel in (False, True):
-        o, i = build_csr(x_dst, x_src, lo, length, per, rcut, same, parallel=parallel)
-        assert o.dtype == np.int64 and i.dtype == np.int64
-        np.testing.assert_array_equal(o, ref_o)
-        np.testing.assert_array_equal(i, ref_i)
+        for cap in (None, longest, longest - 1, longest + 7):
+            o, i = build_csr(x_dst, x_src, lo, length, per, rcut, same, parallel=parallel, cap=cap)
+            assert o.dtype == np.int64 and i.dtype == np.int64
+            np.testing.assert_array_equal(o, ref_o)
+            np.testing.assert_array_equal(i, ref_i)
         out[parallel] = (o, i)
     np.testing.assert_array_equal(out[False][0], out[True][0])
     np.testing.assert_array_equal(out[False][1], out[True][1])

@@ -26,6 +26,15 @@ EPISODES = {"paper": 30000, "laptop": 250, "tiny": 150}
 REPLAY = {"paper": 10000, "laptop": 50000, "tiny": 50000}
 # Symmetry augmentation (pnd.learn.trainer.TrainOptions.symmetry): off for the paper's preset.
 SYMMETRY = {"paper": False, "laptop": True, "tiny": True}
+# Rewards in the TD target (pnd.learn.nstep).  The laptop tube's fluid keeps flowing from one
+# action into the next, which the sensors (which section contracts now) do not show; with the
+# paper's one-step target 1 of 3 seeds learned the wave, with two steps the rewards that follow
+# an action are credited to it (docs/paper-parameters.md, docs/results.md).
+N_STEP = {"paper": 1, "laptop": 2, "tiny": 1}
+# Reward scale (pnd.learn.config.DQNConfig.reward_scale): the laptop tube's agent rewards are
+# ~0.05 per action and its Q-values ~0.1, so the Q-value gaps between actions (~0.01) are no larger
+# than Adam's jitter at lr 1e-3; x10 makes them ten times larger than it.
+REWARD_SCALE = {"paper": 1.0, "laptop": 10.0, "tiny": 1.0}
 
 
 def _value(text):
@@ -90,6 +99,11 @@ def parser() -> argparse.ArgumentParser:
     t.add_argument("--symmetry", action=argparse.BooleanOptionalAction, default=None,
                    help=f"store every transition shifted by each whole number of sections too (the periodic tube is "
                         f"invariant under it) (default %(default)s: per preset, {SYMMETRY})")
+    t.add_argument("--n-step", type=int, default=None,
+                   help=f"rewards in the TD target before it bootstraps, 1 = the paper's Eq. 5 "
+                        f"(default %(default)s: per preset, {N_STEP})")
+    t.add_argument("--reward-scale", type=float, default=None,
+                   help=f"factor on every reward the agent stores (default %(default)s: per preset, {REWARD_SCALE})")
     t.add_argument("--updates-per-step", type=int, default=1, help="gradient steps per observed transition")
     t.add_argument("--no-progress", action="store_true", help="no progress bar")
 
@@ -119,24 +133,38 @@ def parser() -> argparse.ArgumentParser:
     return ap
 
 
-def _train(a):
+def train_setup(a):
+    """The (TrainOptions, DQNConfig) of parsed ``train`` arguments, per-preset defaults filled in."""
     from pnd.learn.config import DQNConfig
-    from pnd.learn.trainer import Trainer, TrainOptions
+    from pnd.learn.trainer import TrainOptions
 
     d = DQNConfig()
+
+    def pick(given, table, fallback):  # an explicit value, even 0 (refused by the config), wins
+        return table.get(a.preset, fallback) if given is None else given
+
     ov = _overrides(a.set)
     if a.action_space:
         ov["action_space"] = a.action_space
     cfg = DQNConfig(gamma=a.gamma, lr=a.lr, loss=a.loss, epsilon_start=a.epsilon_start, epsilon_end=a.epsilon_end,
-                    epsilon_episodes=a.epsilon_episodes or EPSILON_EPISODES.get(a.preset, 30000),
-                    replay=not a.no_replay, replay_capacity=a.replay_capacity or REPLAY.get(a.preset, d.replay_capacity),
+                    epsilon_episodes=pick(a.epsilon_episodes, EPSILON_EPISODES, 30000),
+                    replay=not a.no_replay, replay_capacity=pick(a.replay_capacity, REPLAY, d.replay_capacity),
                     batch_size=a.batch_size,
                     target_network=not a.no_target, target_update=a.target_update,
-                    learning_starts=a.learning_starts, train_every=a.train_every, seed=a.seed)
-    opt = TrainOptions(preset=a.preset, overrides=ov, episodes=a.episodes or EPISODES.get(a.preset, 300), seed=a.seed,
+                    learning_starts=a.learning_starts, train_every=a.train_every,
+                    n_step=pick(a.n_step, N_STEP, 1), reward_scale=pick(a.reward_scale, REWARD_SCALE, 1.0),
+                    seed=a.seed)
+    opt = TrainOptions(preset=a.preset, overrides=ov, episodes=pick(a.episodes, EPISODES, 300), seed=a.seed,
                        checkpoint_every=a.checkpoint_every, out=a.out or f"runs/{a.preset}", progress=not a.no_progress,
                        updates_per_step=a.updates_per_step,
                        symmetry=SYMMETRY.get(a.preset, False) if a.symmetry is None else a.symmetry)
+    return opt, cfg
+
+
+def _train(a):
+    from pnd.learn.trainer import Trainer
+
+    opt, cfg = train_setup(a)
     tr = Trainer(opt, cfg)
     s = tr.train(resume=a.resume)
     print(f"trained {s['episodes']} episodes of {s['preset']} in {s['wall_s']:.1f} s ({s['s_per_episode']:.2f} s/episode); "
