@@ -33,11 +33,15 @@ from pnd.solver.hooks import Hook
 from pnd.solver.ordering import order_edges
 from pnd.solver.plan import Plan, PlanStep
 
-PARALLEL_THRESHOLD = 20_000
+PARALLEL_THRESHOLD = 5_000
 """Node count (destinations) from which loops run in parallel when ``parallel=None``.
 
-Waking numba's worker threads costs about 1-2 ms per parallel region on a
-2-core VM, more than a whole serial pass over a few thousand particles."""
+Measured on the 2-core VM (``docs/performance.md``): the laptop tube (sets of
+1,032 and 1,600) is no faster on two threads (392-532 against 354-490 us per
+tick: a parallel region costs more than its share of a pass this small), the
+paper tube's LAMMPS subset, whose fluid set has 6,760 particles with 29
+neighbours each, runs 1.5x faster (2,250-2,840 against 3,630-3,820 us).
+Until 2026-12-15 the threshold was 20,000."""
 
 
 LIST_SHARE = 1.25
