@@ -1,11 +1,12 @@
-"""The flagship tube's LAMMPS subset, pnd and LAMMPS interleaved: ratios that survive a noisy machine.
+"""pnd and LAMMPS interleaved on one scene: ratios that survive a machine whose speed changes.
 
-    python benchmarks/tube_vs_lammps.py laptop     # 5 pairs of (pnd 1 thread, LAMMPS 1 rank, LAMMPS 2 ranks)
-    python benchmarks/tube_vs_lammps.py paper --repeats 3
+    python benchmarks/interleaved.py laptop          # the tube's LAMMPS subset, 5 pairs at 1 and at 2 threads/ranks
+    python benchmarks/interleaved.py paper --repeats 3
+    python benchmarks/interleaved.py box15k          # the periodic SPH box, continuity (also box60k)
 
 ``run.py --lammps`` times every pnd scene first and LAMMPS afterwards; on a VM whose speed changes
-over a minute that skews the ratio.  Here each repeat runs both codes back to back from the same
-start state (``bench_tube.lammps_deck`` / ``bench_tube._build``), and the median of the per-pair
+over a minute that skews the ratio.  Here each repeat runs both codes back to back (the tube from the
+same start state: ``bench_tube.lammps_deck`` / ``bench_tube._build``), and the median of the per-pair
 ratios is printed.  Needs LAMMPS (``benchmarks/lammps/README.md``).
 """
 from __future__ import annotations
@@ -26,21 +27,39 @@ from benchmarks.lammps import run as lrun  # noqa: E402
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("preset", nargs="?", default="laptop", choices=("tiny", "laptop", "paper"))
+    ap.add_argument("scene", nargs="?", default="laptop", choices=("tiny", "laptop", "paper", "box15k", "box60k"))
     ap.add_argument("--repeats", type=int, default=5, help="pairs of runs")
     a = ap.parse_args(argv)
     exe = lrun.find_lammps()
     if exe is None:
         sys.exit("no LAMMPS found (benchmarks/lammps/README.md)")
-    steps = bench_tube.TUBE_STEPS
-    deck = bench_tube.lammps_deck(a.preset, steps=steps)
-    scene = bench_tube._build(a.preset, True)
-    sim, start = scene.sim, scene.capture()
+    if a.scene.startswith("box"):
+        import bench_sph
+
+        from benchmarks.lammps import decks
+
+        size = a.scene[3:]
+        n = bench_sph.SIZES[size]
+        steps = max(5, int(2e6 / n ** 3))
+        deck = decks.sph_box(size, density="continuity", steps=steps)
+        sims = {t: bench_sph.box(n, "continuity", parallel=t > 1) for t in (1, 2)}
+
+        def reset(t):
+            return sims[t]
+    else:
+        steps = bench_tube.TUBE_STEPS
+        deck = bench_tube.lammps_deck(a.scene, steps=steps)
+        scene = bench_tube._build(a.scene, True)
+        start = scene.capture()
+
+        def reset(t):
+            scene.restore(start)
+            return scene.sim
     from timing import set_threads
 
     def pnd_run(threads):
-        set_threads(threads)  # sets of PARALLEL_THRESHOLD nodes and more use them
-        scene.restore(start)
+        set_threads(threads)  # the tube: sets of PARALLEL_THRESHOLD nodes and more use them
+        sim = reset(threads)
         t0 = time.perf_counter()
         sim.run(steps)
         return (time.perf_counter() - t0) / steps * 1e6
@@ -53,7 +72,8 @@ def main(argv=None):
             r = lrun.run_lammps(deck, ranks=n, exe=exe, timeout=600)
             us["lammps", n].append(r["seconds"] / r["steps"] * 1e6)
     med = statistics.median
-    print(f"tube {a.preset} (LAMMPS subset), {steps} ticks from the same start, {a.repeats} pairs, us/tick:")
+    label = f"SPH box {a.scene[3:]} (continuity)" if a.scene.startswith("box") else f"tube {a.scene} (LAMMPS subset)"
+    print(f"{label}, {steps} ticks, {a.repeats} pairs, us/tick:")
     for n in (1, 2):
         p, q = us["pnd", n], us["lammps", n]
         ratio = [b / x for x, b in zip(p, q)]
