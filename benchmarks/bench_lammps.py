@@ -57,7 +57,7 @@ def run(names, threads, pnd_rows):
         if kind == "tube":
             import bench_tube
 
-            steps = bench_tube.lammps_steps(pr["n_particles"])
+            steps = bench_tube.TUBE_STEPS
             deck = bench_tube.lammps_deck(size, steps=steps)
         else:
             deck = decks.sph_box(size, density=density, steps=steps)

@@ -5,10 +5,12 @@ same tube with the three terms LAMMPS has no style for switched off (the wall vi
 fluid and membrane, the radial stop, the bond dashpots), without bending bonds and with density
 by continuity (see :data:`LAMMPS_SUBSET`), so that
 ``benchmarks/run.py --lammps`` can run the identical scene in LAMMPS
-(:func:`lammps_deck`: ``sph/taitwater`` + ``sph/rhosum``, ``bond harmonic``, ``fix spring/self``,
+(:func:`lammps_deck`: ``sph/taitwater`` with ``fix sph``, ``bond harmonic``, ``fix spring/self``,
 ``pair soft``, ``fix addforce``) and print the ratio.
 """
 from __future__ import annotations
+
+import time
 
 #: preset parameters that make the tube expressible in LAMMPS' styles.  Density by continuity:
 #: LAMMPS' ``sph/rhosum`` sums a quartic kernel in 3D (2.1542/h^3 (1 - r^2/h^2)^4), not Lucy, so a
@@ -45,9 +47,12 @@ def _build(preset, lmp):
 TUBE_STEPS = 300
 
 
-def lammps_steps(n_particles):
-    """Steps of the LAMMPS-subset runs, in both codes."""
-    return TUBE_STEPS
+def seconds_from(scene, start, steps):
+    """Wall seconds of ``steps`` ticks of ``scene`` from the captured state ``start`` (put back first)."""
+    scene.restore(start)
+    t0 = time.perf_counter()
+    scene.sim.run(steps)
+    return time.perf_counter() - t0
 
 
 def _time_from_start(name, scene, threads):
@@ -60,27 +65,12 @@ def _time_from_start(name, scene, threads):
     sim = scene.sim
     start = scene.capture()
     n = sum(ns.n for ns in sim.graph.nodes.values() if "x" in ns.fields)
-    steps = lammps_steps(n)
-
-    def run():
-        scene.restore(start)
-        sim.run(steps)
-
-    row = time_sim(name, sim, threads, ticks=1)  # layout of the row, memory, neighbour count
-    samples = []
-    import time
-
-    run()  # compile
-    for _ in range(5):
-        scene.restore(start)
-        t0 = time.perf_counter()
-        sim.run(steps)
-        samples.append(time.perf_counter() - t0)
-    per_tick = sorted(samples)[2] / steps
+    row = time_sim(name, sim, threads, ticks=1)  # layout of the row, memory, neighbour count (compiles)
+    per_tick = sorted(seconds_from(scene, start, TUBE_STEPS) for _ in range(5))[2] / TUBE_STEPS
     scene.restore(start)
-    split = profile(sim, steps)
+    split = profile(sim, TUBE_STEPS)
     row.update(particle_steps_per_s=n / per_tick, ticks_per_s=1 / per_tick, us_per_tick=per_tick * 1e6,
-               split_us={k: round(v * 1e6, 2) for k, v in split.items()}, steps_from_start=steps)
+               split_us={k: round(v * 1e6, 2) for k, v in split.items()}, steps_from_start=TUBE_STEPS)
     return row
 
 

@@ -44,40 +44,38 @@ def main(argv=None):
         deck = decks.sph_box(size, density="continuity", steps=steps)
         sims = {t: bench_sph.box(n, "continuity", parallel=t > 1) for t in (1, 2)}
 
-        def reset(t):
-            return sims[t]
+        def seconds(t):  # the box sits at rest on its lattice: no restore needed
+            t0 = time.perf_counter()
+            sims[t].run(steps)
+            return time.perf_counter() - t0
     else:
         steps = bench_tube.TUBE_STEPS
         deck = bench_tube.lammps_deck(a.scene, steps=steps)
         scene = bench_tube._build(a.scene, True)
         start = scene.capture()
 
-        def reset(t):
-            scene.restore(start)
-            return scene.sim
+        def seconds(t):
+            return bench_tube.seconds_from(scene, start, steps)
     from timing import set_threads
 
     def pnd_run(threads):
         set_threads(threads)  # the tube: sets of PARALLEL_THRESHOLD nodes and more use them
-        sim = reset(threads)
-        t0 = time.perf_counter()
-        sim.run(steps)
-        return (time.perf_counter() - t0) / steps * 1e6
+        return seconds(threads) / steps * 1e6
 
     pnd_run(1), pnd_run(2)  # compile both paths
     us = {("pnd", 1): [], ("pnd", 2): [], ("lammps", 1): [], ("lammps", 2): []}
     for _ in range(a.repeats):
-        for n in (1, 2):
-            us["pnd", n].append(pnd_run(n))
-            r = lrun.run_lammps(deck, ranks=n, exe=exe, timeout=600)
-            us["lammps", n].append(r["seconds"] / r["steps"] * 1e6)
+        for k in (1, 2):
+            us["pnd", k].append(pnd_run(k))
+            r = lrun.run_lammps(deck, ranks=k, exe=exe, timeout=600)
+            us["lammps", k].append(r["seconds"] / r["steps"] * 1e6)
     med = statistics.median
     label = f"SPH box {a.scene[3:]} (continuity)" if a.scene.startswith("box") else f"tube {a.scene} (LAMMPS subset)"
     print(f"{label}, {steps} ticks, {a.repeats} pairs, us/tick:")
-    for n in (1, 2):
-        p, q = us["pnd", n], us["lammps", n]
+    for k in (1, 2):
+        p, q = us["pnd", k], us["lammps", k]
         ratio = [b / x for x, b in zip(p, q)]
-        print(f"  {n} thread(s)/rank(s): pnd {med(p):.0f} {[round(x) for x in p]}, LAMMPS {med(q):.0f} "
+        print(f"  {k} thread(s)/rank(s): pnd {med(p):.0f} {[round(x) for x in p]}, LAMMPS {med(q):.0f} "
               f"{[round(x) for x in q]}; pnd / LAMMPS {med(ratio):.2f} ({min(ratio):.2f}-{max(ratio):.2f})")
 
 

@@ -9,9 +9,15 @@ from pnd.errors import GraphError
 
 
 @numba.njit(inline="always")
+def _hooke_scale(e, r, ef):
+    """``-k (r - r0) / r`` (N/m): times the separation, the force on the bond's first end."""
+    return -ef[1][e] * (r - ef[0][e]) / r
+
+
+@numba.njit(inline="always")
 def _hooke_pair(i, j, e, d, r, src, dst, ef, p, acc):
     if r > 0.0:
-        s = -ef[1][e] * (r - ef[0][e]) / r
+        s = _hooke_scale(e, r, ef)
         f = acc[0]
         for c in range(len(d)):
             f[i, c] += s * d[c]
@@ -21,7 +27,7 @@ def _hooke_pair(i, j, e, d, r, src, dst, ef, p, acc):
 def _hooke_newton(i, j, e, d, r, src, dst, ef, p, acc):
     # the bond's force on both ends at once (each bond is visited once on the Newton path)
     if r > 0.0:
-        s = -ef[1][e] * (r - ef[0][e]) / r
+        s = _hooke_scale(e, r, ef)
         f = acc[0]
         for c in range(len(d)):
             f[i, c] += s * d[c]

@@ -71,7 +71,9 @@ class NStepAccumulator:
     def push(self, obs, action: int, reward: float, next_obs, done: bool) -> list[Transition]:
         if self.n == 1:  # the paper's one-step transition, unchanged
             return [Transition(obs, int(action), float(reward), next_obs, bool(done), 1)]
-        self._pending.append((obs, int(action), float(reward), next_obs, bool(done)))
+        # copies: the caller may reuse its observation arrays before the transition is complete
+        self._pending.append((np.array(obs, dtype=np.float32), int(action), float(reward),
+                              np.array(next_obs, dtype=np.float32), bool(done)))
         if done:
             return self.flush()
         if len(self._pending) == self.n:

@@ -14,11 +14,14 @@ How a build works (:func:`build_csr`):
    sets (not the box), so particles that left the box are still found.
 2. Source particles are binned by a counting sort (cell ids -> ``cell_start``
    and a cell-ordered copy of their coordinates).
-3. Two passes over destinations, count then fill, each visiting the (deduped)
-   3**dim stencil of neighbouring cells; the fill writes into a preallocated
-   ``indices`` array and sorts every row by ``j`` so the result does not depend
-   on the binning.  ``parallel=True`` runs both passes with ``numba.prange``
-   over destinations; serial and parallel builds are identical.
+3. Destinations visit the (deduped) 3**dim stencil of neighbouring cells.  A
+   :class:`NeighbourList` rebuild knows the previous build's longest row: each
+   row is then found once, into a slab of that many slots plus a margin, and
+   compacted.  The first build, or a row that outgrows its slot, uses two
+   passes, count then fill into a preallocated ``indices`` array.  Every row is
+   sorted by ``j`` so the result does not depend on the binning or the path.
+   ``parallel=True`` runs the passes with ``numba.prange`` over destinations;
+   serial and parallel builds are identical.
 
 Everything is compiled lazily on first call (``cache=False``).
 """
@@ -451,10 +454,13 @@ def build_csr(x_dst, x_src, lo, length, periodic, rcut, same, parallel=False, ca
             indices = np.empty(offsets[-1], dtype=np.int64)
             (_compact_parallel if parallel else _compact_serial)(counts, cap, slab, offsets, indices)
             return offsets, indices
-    count = _count_parallel if parallel else _count_serial
+        # a row outgrew the slab: its counts are exact (counted beyond cap), so only the fill is left
+        del slab
+    else:
+        count = _count_parallel if parallel else _count_serial
+        counts = count(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
+                       lo3, periodic3, length3, r2, same)
     fill = _fill_parallel if parallel else _fill_serial
-    counts = count(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
-                   lo3, periodic3, length3, r2, same)
     offsets = np.zeros(n_dst + 1, dtype=np.int64)
     np.cumsum(counts, out=offsets[1:])
     indices = np.empty(offsets[-1], dtype=np.int64)

@@ -169,3 +169,22 @@ def test_old_replay_state_without_steps_loads_as_one_step():
     rb2 = ReplayBuffer(8, 3)
     rb2.load_state_dict(st)
     assert rb2.steps[0] == 1 and rb2.reward[0] == 0.5
+
+
+def test_without_replay_each_completed_transition_is_trained_on_once():
+    """No replay, n = 2: the first step completes nothing, every later one completes one transition
+    (a gradient step each), and the end of the episode trains on the one still pending."""
+    agent = DQNAgent(mlp(0), N, DQNConfig(n_step=2, replay=False, seed=0))
+    out = [agent.observe(one_hot(t), t + 1, 1.0, one_hot(t + 1), False) for t in range(4)]
+    assert out[0] is None and all(m is not None for m in out[1:]) and agent.grad_steps == 3
+    assert agent.end_episode() is not None and agent.grad_steps == 4 and len(agent.nstep) == 0
+
+
+def test_pending_transitions_are_copies():
+    """A caller that reuses its observation array does not change a transition that is still pending."""
+    acc = NStepAccumulator(2, 0.5)
+    o = np.zeros(3, np.float32)
+    acc.push(o, 0, 1.0, o, False)
+    o[:] = 7.0
+    (t,) = acc.flush()
+    assert t.obs.tolist() == [0.0, 0.0, 0.0]
