@@ -29,7 +29,9 @@ belong to the one node set).  On an edge set from a whole node set to itself
 the framework then visits each pair once instead of twice: on one thread
 directly (:func:`pnd.solver.loops.newton_loop`), on several with a private
 copy of the accumulators per thread (:func:`pnd.solver.loops.newton_loop_parallel`).
-The gather ``pair`` stays the definition (energy pass, edges between two sets).
+When every kind that shares a neighbour list has a Newton form, the list itself
+holds each pair once (a half list, ``j > i``).  The gather ``pair`` stays the
+definition (energy pass, edges between two sets).
 
 Per-node function (connectivity ``"self"``)::
 

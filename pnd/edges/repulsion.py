@@ -33,6 +33,17 @@ def _repulsion_pair(i, j, e, d, r, src, dst, ef, p, acc):
 
 
 @numba.njit(inline="always")
+def _repulsion_newton(i, j, e, d, r, src, dst, ef, p, acc):
+    # one set with itself, each pair once: the opposite force on the other end
+    if r > 0.0 and r < p[1]:
+        s = p[3] * math.sin(p[2] * r) / r
+        f = acc[0]
+        for c in range(len(d)):
+            f[i, c] += s * d[c]
+            f[j, c] -= s * d[c]
+
+
+@numba.njit(inline="always")
 def _repulsion_energy(i, j, e, d, r, src, dst, ef, p, acc):
     # each pair is visited from both ends: half of U each
     if r < p[1]:
@@ -52,8 +63,8 @@ class Repulsion(EdgeKind):
 
     Radius connectivity.  Between two different node sets (fluid -> solid) the
     scheduler runs both directions, so each particle of a pair receives the
-    opposite force (Newton's third law); on one set each pair is visited from
-    both ends.  Both ends need ``x`` and ``f``.
+    opposite force (Newton's third law); on one set each pair is visited once
+    and both ends are written (the Newton form).  Both ends need ``x`` and ``f``.
     """
 
     name = "repulsion"
@@ -61,6 +72,7 @@ class Repulsion(EdgeKind):
     writes = ("f",)
     symmetric = True
     pair = staticmethod(_repulsion_pair)   # staticmethod: a plain attribute would make a new bound method per instance, and the loop cache (keyed by the function) would recompile for every edge set
+    pair_newton = staticmethod(_repulsion_newton)
     energy_pair = staticmethod(_repulsion_energy)
 
     def __init__(self, A, r0):

@@ -125,7 +125,9 @@ class NodeSet:
         if spec.positive and np.any(arr <= 0):
             bad = np.flatnonzero(np.any(arr.reshape(self.n, -1) <= 0, axis=1))
             raise GraphError(f"node set {self.name!r}: field {spec.name!r} ({spec.unit}) must be > 0, not at nodes {bad[:10].tolist()}")
-        return np.array(arr, dtype=spec.storage_dtype(self.real), copy=True)
+        # C order always: kernels read a node's components together (a transposed or Fortran-ordered
+        # input kept its layout until 2026-12-15 and made every gather touch one cache line per component)
+        return np.array(arr, dtype=spec.storage_dtype(self.real), copy=True, order="C")
 
     # -- subsets -------------------------------------------------------
     def add_subset(self, name: str, index) -> "NodeRef":

@@ -20,11 +20,30 @@ class Direction:
         self.rc2 = rc2
         self.ef = ef
         self.offsets, self.indices, self.nlist = offsets, indices, nlist
+        self._full = None  # bonds held once: (offsets, indices, ef) of both ends, for on-request passes
+
+    @property
+    def half(self) -> bool:
+        """The list holds each pair once, in the row of its lower index."""
+        return self.nlist.half if self.nlist is not None else self._full is not None
 
     def csr(self):
         if self.nlist is not None:
             return self.nlist.offsets, self.nlist.indices
         return self.offsets, self.indices
+
+    def full(self):
+        """``(offsets, indices, ef)`` with every pair at both ends (a gather pass on request, e.g. energy)."""
+        if self.nlist is not None:
+            return self.nlist.full() + (self.ef,)
+        return self._full if self._full is not None else (self.offsets, self.indices, self.ef)
+
+    def hold_once(self, pairs, arrays, n_dst):
+        """Keep each bond once, in the row of its lower end (the full lists stay for :meth:`full`)."""
+        self._full = (self.offsets, self.indices, self.ef)
+        lo, hi = np.minimum(pairs[:, 0], pairs[:, 1]), np.maximum(pairs[:, 0], pairs[:, 1])
+        self.offsets, self.indices, order = csr_from_pairs(np.asarray(hi, np.int64), np.asarray(lo, np.int64), n_dst)
+        self.ef = tuple(a[order] for a in arrays)
 
 
 class CompiledEdge:
@@ -41,6 +60,7 @@ class CompiledEdge:
         s, d = es.src.set, es.dst.set
         same = s is d
         conn = law.connectivity
+        self.parallel = parallel(d.n)
         if conn == "bonds":
             pairs = es.pairs
             arrays = tuple(np.ascontiguousarray(a, dtype=np.float64) for a in law.bond_arrays(es))
@@ -48,6 +68,8 @@ class CompiledEdge:
             if same:
                 self._add_bonds(s, d, np.concatenate([pairs[:, 0], pairs[:, 1]]),
                                 np.concatenate([pairs[:, 1], pairs[:, 0]]), np.concatenate([bid, bid]), arrays)
+                if self.newton(self.directions[-1]):  # each bond once: the loop needs no j > i test
+                    self.directions[-1].hold_once(pairs, arrays, d.n)
             else:
                 self._add_bonds(s, d, pairs[:, 0], pairs[:, 1], bid, arrays)
                 if law.symmetric:
@@ -72,16 +94,16 @@ class CompiledEdge:
         elif conn == "self":
             self.idx = np.arange(d.n, dtype=np.int64) if es.dst.index is None else es.dst.index
             self.ef = tuple(np.ascontiguousarray(a, dtype=np.float64) for a in law.node_arrays(es))
-        self.parallel = parallel(d.n)
         self.conn = conn
-        self._bind()
+        self.calls = None  # bind() makes them, once the scheduler has chosen which lists are half lists
 
     def _add_bonds(self, s, d, src_idx, dst_idx, bid, arrays):
         off, ind, order = csr_from_pairs(np.asarray(src_idx, np.int64), np.asarray(dst_idx, np.int64), d.n)
         ef = tuple(a[bid[order]] for a in arrays)
         self.directions.append(Direction(self.es, s, d, np.inf, ef, offsets=off, indices=ind))
 
-    def _bind(self):
+    def bind(self):
+        """Make ``calls`` (the per-tick callables); after the neighbour lists' ``half`` flags are set."""
         law = self.es.law
         self.calls = []
         if self.conn == "self":
@@ -97,21 +119,26 @@ class CompiledEdge:
 
     def newton(self, dr) -> bool:
         """Whether direction ``dr`` visits each pair once (:func:`pnd.solver.loops.newton_loop`):
-        the kind has a ``pair_newton`` and the edge set joins one whole node set to itself."""
+        the kind has a ``pair_newton``, the edge set joins one whole node set to itself and, on
+        several threads, writes at most three accumulators."""
         es = self.es
-        return (getattr(es.law, "pair_newton", None) is not None and dr.src is dr.dst
-                and es.src.index is None and es.dst.index is None)
+        if not (getattr(es.law, "pair_newton", None) is not None and dr.src is dr.dst
+                and es.src.index is None and es.dst.index is None):
+            return False
+        # the threaded pass has per-thread views for 1-3 accumulators
+        return not (self.parallel and len(es.law.writes) + len(es.law.sets) > 3)
 
     def _bind_direction(self, dr, fn, acc_names, acc=None):
         law = self.es.law
         s, d = dr.src, dr.dst
         newton = acc is None and _plain(fn) is _plain(law.pair) and self.newton(dr)
-        if newton and self.parallel and len(acc_names) > 3:  # the threaded pass has views for 1-3 accumulators
-            newton = False
+        half = dr.half
+        if half and acc is None and not newton:  # pragma: no cover - Simulation marks half lists only for Newton users
+            raise RuntimeError(f"edge set {self.es.key}: a gather pass cannot run over a half neighbour list")
         if newton and self.parallel:
             return self._bind_newton_parallel(dr, tuple(d.fields[f] for f in acc_names))
         if newton:
-            loop = newton_loop(_plain(law.pair), _plain(law.pair_newton), self.dim, bool(law.include_self))
+            loop = newton_loop(_plain(law.pair), _plain(law.pair_newton), self.dim, bool(law.include_self), half)
         else:
             loop = csr_loop(_plain(fn), self.dim, self.parallel, bool(law.include_self and s is d))
         xs, xd = s.fields["x"], d.fields["x"]
@@ -120,6 +147,9 @@ class CompiledEdge:
         if acc is None:
             acc = tuple(d.fields[f] for f in acc_names)
         L, per, rc2, ef, p = self.L, self.per, dr.rc2, dr.ef, self.p
+        if half and not newton:  # an on-request gather (energy): both ends of every pair, now
+            off, ind, ef = dr.full()
+            return lambda: loop(xd, xs, L, per, off, ind, rc2, src, dst, ef, p, acc)
         if dr.nlist is not None:
             nl = dr.nlist
             return lambda: loop(xd, xs, L, per, nl.offsets, nl.indices, rc2, src, dst, ef, p, acc)
@@ -132,7 +162,8 @@ class CompiledEdge:
         law = self.es.law
         s = dr.src
         T = max(1, numba.get_num_threads())
-        loop = newton_loop_parallel(_plain(law.pair), _plain(law.pair_newton), self.dim, bool(law.include_self), len(acc))
+        loop = newton_loop_parallel(_plain(law.pair), _plain(law.pair_newton), self.dim, bool(law.include_self), len(acc),
+                                    dr.half)
         # one private copy of every accumulator per thread: the pair writes both of its ends
         bufs = tuple(np.zeros((T,) + a.shape, dtype=a.dtype) for a in acc)
         assert all(a.flags.c_contiguous for a in acc)  # fields are allocated contiguous: reshape gives views

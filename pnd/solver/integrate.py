@@ -15,10 +15,12 @@ import functools
 
 import numba
 
+from pnd.solver.loops import FLAGS
+
 
 @functools.cache
 def _kernels(parallel: bool):
-    @numba.njit(parallel=parallel, nogil=True)
+    @numba.njit(parallel=parallel, nogil=True, fastmath=FLAGS)
     def kick_drift(x, v, f, m, dt):
         n, dim = x.shape
         for i in numba.prange(n):
@@ -27,7 +29,7 @@ def _kernels(parallel: bool):
                 v[i, k] += a * f[i, k]
                 x[i, k] += dt * v[i, k]
 
-    @numba.njit(parallel=parallel, nogil=True)
+    @numba.njit(parallel=parallel, nogil=True, fastmath=FLAGS)
     def kick(v, f, m, dt):
         n, dim = v.shape
         for i in numba.prange(n):
@@ -35,7 +37,7 @@ def _kernels(parallel: bool):
             for k in range(dim):
                 v[i, k] += a * f[i, k]
 
-    @numba.njit(parallel=parallel, nogil=True)
+    @numba.njit(parallel=parallel, nogil=True, fastmath=FLAGS)
     def half_rate(q, dq, dt):
         for i in numba.prange(q.shape[0]):
             q[i] += 0.5 * dt * dq[i]

@@ -31,6 +31,12 @@ import numpy as np
 
 from pnd.solver.geometry import min_image
 
+FLAGS = {"contract"}
+"""LLVM fast-math flags of every pair and node loop (and of the updaters): ``contract`` lets
+``a * b + c`` become one fused multiply-add, rounded once.  Results change in the last bits only
+(more accurate, if anything); no reordering of sums, no approximations, NaN and inf still propagate
+(the guards rely on that).  Measured 10 % off the SPH box's pair pass (``docs/performance.md``)."""
+
 
 @functools.cache
 def separation(dim: int):
@@ -56,6 +62,31 @@ def separation(dim: int):
 
 
 @functools.cache
+def difference(dim: int):
+    """A function ``diff(a, b, i, j) -> tuple``: the components of ``a[i] - b[j]`` (no minimum image).
+
+    For pair functions that use a difference (relative velocity) more than once: a tuple is held in
+    registers, while array reads after a store to an accumulator are repeated (the compiler cannot
+    rule out that the arrays overlap).
+    """
+    if dim == 1:
+        @numba.njit(inline="always")
+        def diff(a, b, i, j):
+            return (a[i, 0] - b[j, 0],)
+    elif dim == 2:
+        @numba.njit(inline="always")
+        def diff(a, b, i, j):
+            return (a[i, 0] - b[j, 0], a[i, 1] - b[j, 1])
+    elif dim == 3:
+        @numba.njit(inline="always")
+        def diff(a, b, i, j):
+            return (a[i, 0] - b[j, 0], a[i, 1] - b[j, 1], a[i, 2] - b[j, 2])
+    else:  # pragma: no cover - Graph refuses other dimensions
+        raise ValueError(dim)
+    return diff
+
+
+@functools.cache
 def csr_loop(pair, dim: int, parallel: bool, include_self: bool):
     """Loop ``pair`` over a CSR list: ``loop(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)``.
 
@@ -64,7 +95,7 @@ def csr_loop(pair, dim: int, parallel: bool, include_self: bool):
     """
     sep = separation(dim)
 
-    @numba.njit(parallel=True, nogil=True)
+    @numba.njit(parallel=True, nogil=True, fastmath=FLAGS)
     def loop(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc):
         n = offsets.shape[0] - 1
         for i in numba.prange(n):
@@ -93,15 +124,19 @@ def csr_loop(pair, dim: int, parallel: bool, include_self: bool):
 
 
 @functools.cache
-def _half_row(pair_newton, dim: int):
-    """``row(i, ...)``: the pairs ``(i, j > i)`` of row ``i`` within the cutoff, each given to ``pair_newton``."""
+def _half_row(pair_newton, dim: int, half_list: bool):
+    """``row(i, ...)``: the pairs ``(i, j > i)`` of row ``i`` within the cutoff, each given to ``pair_newton``.
+
+    ``half_list``: the list holds only ``j > i`` (:func:`pnd.solver.neighbours.build_csr` with
+    ``half``), so the test is left out; a full list is walked and half of it skipped.
+    """
     sep = separation(dim)
 
     @numba.njit(inline="always")
     def row(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc):
         for e in range(offsets[i], offsets[i + 1]):
             j = indices[e]
-            if j > i:
+            if half_list or j > i:
                 d = sep(xd, xs, i, j, L, per)
                 r2 = 0.0
                 for k in range(dim):
@@ -113,7 +148,7 @@ def _half_row(pair_newton, dim: int):
 
 
 @functools.cache
-def newton_loop(pair, pair_newton, dim: int, include_self: bool):
+def newton_loop(pair, pair_newton, dim: int, include_self: bool, half_list: bool = False):
     """Loop over each pair of a same-set CSR list once (``j > i``), calling ``pair_newton`` that
     writes both ends: ``loop(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)``.
 
@@ -121,17 +156,18 @@ def newton_loop(pair, pair_newton, dim: int, include_self: bool):
     half lists), at the price of scattered writes, so it always runs on one thread.  With
     ``include_self`` the self pairs are visited first, in a pass of their own, with the gather
     ``pair`` (a kind that *sets* a field on the self pair needs that before any neighbour adds).
+    ``half_list``: the CSR list holds each pair once (``j > i``), see :func:`_half_row`.
     """
     sep = separation(dim)
 
-    @numba.njit(parallel=True, nogil=True)
+    @numba.njit(parallel=True, nogil=True, fastmath=FLAGS)
     def selfs(xd, L, per, n, src, dst, ef, p, acc):
         for i in numba.prange(n):
             pair(i, i, -1, sep(xd, xd, i, i, L, per), 0.0, src, dst, ef, p, acc)
 
-    row = _half_row(pair_newton, dim)
+    row = _half_row(pair_newton, dim, half_list)
 
-    @numba.njit(parallel=True, nogil=True)
+    @numba.njit(parallel=True, nogil=True, fastmath=FLAGS)
     def half(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc):
         n = offsets.shape[0] - 1
         # prange with one thread: numba's parfor lowering keeps the hot loop free of
@@ -172,19 +208,24 @@ def _views(n_acc: int):
 
 
 @functools.cache
-def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc: int):
+def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc: int, half_list: bool = False):
     """The threaded :func:`newton_loop`: ``loop(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc, bufs)``.
 
     ``bufs`` holds one zeroed per-thread copy of every accumulator (shape ``(T,) + acc.shape``):
     block ``t`` of the destinations adds both ends of its pairs into copy ``t``, so no two
     threads write the same memory.  The caller then sums the copies into ``acc`` (and zeroes
     them) with :func:`reduce_copies`.  Equal to the serial loop up to the order of additions.
+
+    Tried on 2026-12-15 and left out: rows whose pairs stay inside the thread's block adding into
+    ``acc`` directly, and only the rows that write past it (block ends, periodic faces) into the
+    copies, with only the touched nodes summed.  It saves the summation but was no faster on the
+    SPH box at 15k and 60k particles (median of 15 interleaved repeats within 5 %, either way).
     """
     sep = separation(dim)
     views = _views(n_acc)
-    row = _half_row(pair_newton, dim)
+    row = _half_row(pair_newton, dim, half_list)
 
-    @numba.njit(parallel=True, nogil=True)
+    @numba.njit(parallel=True, nogil=True, fastmath=FLAGS)
     def loop(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc, bufs):
         n = offsets.shape[0] - 1
         if include_self:
@@ -216,7 +257,7 @@ def reduce_copies(flat, copies):
 def node_loop(node, parallel: bool):
     """Loop ``node`` over a subset: ``loop(idx, L, per, dst, ef, p, acc)``."""
 
-    @numba.njit(parallel=True, nogil=True)
+    @numba.njit(parallel=True, nogil=True, fastmath=FLAGS)
     def loop(idx, L, per, dst, ef, p, acc):
         for e in numba.prange(idx.shape[0]):
             node(idx[e], e, dst, ef, p, acc, L, per)

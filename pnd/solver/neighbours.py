@@ -134,7 +134,10 @@ def _fold(d, length, half, periodic):
 @numba.njit(inline="always", cache=False)
 def _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
                lo3, periodic3, length3, r2, same, out, base, write, cap):
-    """Count (and, if ``write``, store the first ``cap`` from ``out[base]``) the neighbours of dst ``i``."""
+    """Count (and, if ``write``, store the first ``cap`` from ``out[base]``) the neighbours of dst ``i``.
+
+    ``same``: 0 two different sets, 1 one set (``j != i``), 2 one set, half list (``j > i`` only).
+    """
     dim = x_dst.shape[1]
     n0 = ncell[0]
     n1 = ncell[1]
@@ -206,13 +209,15 @@ def _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
                     k0 = cell_start[row + s2]
                     k1 = cell_start[row + e2 + 1]
                 for k in range(k0, k1):
+                    if same == 2 and order[k] <= i:  # half list: skip before the distance test
+                        continue
                     d0 = _fold(p0 - xs[k, 0], L0, h0, q0)
                     d1 = _fold(p1 - xs[k, 1], L1, h1, q1)
                     d2 = _fold(p2 - xs[k, 2], L2, h2, q2)
                     rr = d0 * d0 + d1 * d1 + d2 * d2
                     if rr < r2:
                         j = order[k]
-                        if same and j == i:
+                        if same == 1 and j == i:
                             continue
                         if write and cnt < cap:
                             out[base + cnt] = j
@@ -372,7 +377,7 @@ def _grid(x_dst, x_src, lo, length, periodic, r, n_total):
     return origin, cell, ncell, noff, offs
 
 
-def build_csr(x_dst, x_src, lo, length, periodic, rcut, same, parallel=False, cap=None):
+def build_csr(x_dst, x_src, lo, length, periodic, rcut, same, parallel=False, cap=None, half=False):
     """Radius neighbour list of ``x_src`` around ``x_dst`` as destination-major CSR.
 
     Parameters
@@ -400,6 +405,10 @@ def build_csr(x_dst, x_src, lo, length, periodic, rcut, same, parallel=False, ca
         slab of ``cap`` slots each and compacted (half the distance tests of
         count-then-fill); if a row turns out longer, the two passes run.  The
         result is the same either way.
+    half : bool
+        With ``same``: list each pair once, as ``j`` in the row of ``i < j``
+        (a half list, for loops that write both ends of a pair).  The
+        candidates ``j <= i`` are dropped before their distance is computed.
 
     Returns
     -------
@@ -422,6 +431,9 @@ def build_csr(x_dst, x_src, lo, length, periodic, rcut, same, parallel=False, ca
     same = bool(same)
     if same and x_src.shape[0] != x_dst.shape[0]:
         raise ValueError("build_csr: same=True needs equally many sources and destinations")
+    if half and not same:
+        raise ValueError("build_csr: half=True lists each pair of one set once; it needs same=True")
+    mode = 2 if half else int(same)
     n_dst, n_src = x_dst.shape[0], x_src.shape[0]
     if n_dst == 0 or n_src == 0:
         return np.zeros(n_dst + 1, dtype=np.int64), np.empty(0, dtype=np.int64)
@@ -447,7 +459,7 @@ def build_csr(x_dst, x_src, lo, length, periodic, rcut, same, parallel=False, ca
         slab = np.empty(n_dst * cap, dtype=np.int64)
         once = _fill_capped_parallel if parallel else _fill_capped_serial
         counts = once(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
-                      lo3, periodic3, length3, r2, same, cap, slab)
+                      lo3, periodic3, length3, r2, mode, cap, slab)
         if counts.max() <= cap:
             offsets = np.zeros(n_dst + 1, dtype=np.int64)
             np.cumsum(counts, out=offsets[1:])
@@ -459,13 +471,13 @@ def build_csr(x_dst, x_src, lo, length, periodic, rcut, same, parallel=False, ca
     else:
         count = _count_parallel if parallel else _count_serial
         counts = count(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
-                       lo3, periodic3, length3, r2, same)
+                       lo3, periodic3, length3, r2, mode)
     fill = _fill_parallel if parallel else _fill_serial
     offsets = np.zeros(n_dst + 1, dtype=np.int64)
     np.cumsum(counts, out=offsets[1:])
     indices = np.empty(offsets[-1], dtype=np.int64)
     fill(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
-         lo3, periodic3, length3, r2, same, offsets, indices)
+         lo3, periodic3, length3, r2, mode, offsets, indices)
     return offsets, indices
 
 
@@ -478,12 +490,16 @@ class NeighbourList:
     changed.  Between builds it therefore still holds every pair closer than
     ``rcut``; pair loops must test the actual distance against ``rcut``.
 
-    Attributes: ``rcut``, ``skin`` (m), ``same``, ``parallel``, ``offsets``,
-    ``indices`` (CSR as from :func:`build_csr`, ``None`` before the first
-    build) and ``n_builds``.
+    With ``half`` (one set with itself) each pair is listed once, in the row
+    of its lower index (:func:`build_csr`); the scheduler asks for it when
+    every kind that uses the list writes both ends of a pair.
+
+    Attributes: ``rcut``, ``skin`` (m), ``same``, ``half``, ``parallel``,
+    ``offsets``, ``indices`` (CSR as from :func:`build_csr`, ``None`` before
+    the first build) and ``n_builds``.
     """
 
-    def __init__(self, rcut, skin, same, parallel=False):
+    def __init__(self, rcut, skin, same, parallel=False, half=False):
         rcut = float(rcut)
         skin = float(skin)
         if not rcut > 0.0:
@@ -493,6 +509,9 @@ class NeighbourList:
         self.rcut = rcut
         self.skin = skin
         self.same = bool(same)
+        if half and not self.same:
+            raise ValueError("NeighbourList: a half list joins one set to itself (same=True)")
+        self.half = bool(half)
         self.parallel = bool(parallel)
         self.offsets = None
         self.indices = None
@@ -546,7 +565,8 @@ class NeighbourList:
         if not force and not self.needs_rebuild(x_dst, x_src, length, periodic):
             return False
         self.offsets, self.indices = build_csr(x_dst, x_src, lo, length, periodic,
-                                               self.rcut + self.skin, self.same, self.parallel, cap=self._cap)
+                                               self.rcut + self.skin, self.same, self.parallel, cap=self._cap,
+                                               half=self.half)
         # the next build's slab: the longest row now plus a margin for the particles that gather
         # while they move less than the skin (a longer row only costs the two-pass fallback)
         longest = int(np.diff(self.offsets).max()) if self.offsets.size > 1 else 0
@@ -562,10 +582,19 @@ class NeighbourList:
         return True
 
     def mean_neighbours(self) -> float:
-        """Average number of list entries per destination (radius ``rcut + skin``)."""
+        """Average number of neighbours per destination within ``rcut + skin`` (a half list's pairs count
+        at both ends, so the figure does not depend on how the list is stored)."""
         if self.offsets is None or self.offsets.size <= 1:
             return 0.0
-        return float(self.indices.size) / float(self.offsets.size - 1)
+        return (2.0 if self.half else 1.0) * float(self.indices.size) / float(self.offsets.size - 1)
+
+    def full(self):
+        """``(offsets, indices)`` listing every pair at both ends (for a half list, both halves merged;
+        rows sorted); the list itself otherwise.  For passes run on request, such as energies."""
+        if not self.half:
+            return self.offsets, self.indices
+        rt_off, rt_ind = _transpose_csr(self.offsets, self.indices, self.offsets.size - 1)
+        return _merge_rows(rt_off, rt_ind, self.offsets, self.indices)
 
 
 @numba.njit(cache=False)
@@ -588,6 +617,25 @@ def _transpose_csr(offsets, indices, n_src):
     return counts, out
 
 
+@numba.njit(cache=False)
+def _merge_rows(oa, ia, ob, ib):
+    """Row by row concatenation of two CSR lists with equally many rows (``a``'s entries first)."""
+    n = oa.shape[0] - 1
+    off = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n):
+        off[i + 1] = off[i] + (oa[i + 1] - oa[i]) + (ob[i + 1] - ob[i])
+    out = np.empty(off[n], dtype=np.int64)
+    for i in range(n):
+        k = off[i]
+        for e in range(oa[i], oa[i + 1]):
+            out[k] = ia[e]
+            k += 1
+        for e in range(ob[i], ob[i + 1]):
+            out[k] = ib[e]
+            k += 1
+    return off, out
+
+
 class TransposedList:
     """The reverse direction of a :class:`NeighbourList` between two different sets, without a second search.
 
@@ -601,6 +649,7 @@ class TransposedList:
             raise ValueError("TransposedList: the forward list joins a set to itself; it is its own transpose")
         self.forward = forward
         self.rcut, self.skin, self.same, self.parallel = forward.rcut, forward.skin, False, forward.parallel
+        self.half = False
         self.offsets = None
         self.indices = None
         self.n_builds = 0

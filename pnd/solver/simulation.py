@@ -213,9 +213,19 @@ class Simulation:
         ordered = order_edges(phys)
         lc = _list_cutoffs(ordered)
         self.edges = [CompiledEdge(es, g, self._parallel, self.nlists, self.skin, list_cutoff=lc) for es in ordered]
+        # a list of one set with itself whose every user writes both ends of a pair holds each pair once
+        once = {}
+        for ce in self.edges:
+            for dr in ce.directions:
+                if dr.nlist is not None:
+                    once[id(dr.nlist)] = (dr.nlist, once.get(id(dr.nlist), (None, True))[1] and ce.newton(dr))
+        for nl, all_newton in once.values():
+            nl.half = bool(nl.same and all_newton)
+        for ce in self.edges:
+            ce.bind()
         for key, nl in self.nlists.items():
             how = (f"transpose of {key[1]} -> {key[0]}" if getattr(nl, "forward", None) is not None
-                   else f"cell list, cutoff {key[2]:g} m + skin {nl.skin:g} m")
+                   else f"cell list, cutoff {key[2]:g} m + skin {nl.skin:g} m" + (", half (j > i)" if nl.half else ""))
             steps.append(PlanStep("neighbours", "physics", f"{key[0]} -> {key[1]}", how, ("x",)))
         zero = {}
         for ce in self.edges:

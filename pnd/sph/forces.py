@@ -35,6 +35,7 @@ import numba
 
 from pnd.edges.base import positive
 from pnd.errors import GraphError
+from pnd.solver.loops import difference
 from pnd.sph._common import DRHO, PRESSURE, SPHKind, need_density
 from pnd.sph.kernels import check_kernel, gradient_factor_scaled, monaghan_factor
 
@@ -44,6 +45,7 @@ VISCOSITIES = (None, "monaghan", "morris")
 @functools.cache
 def _force_pair(kname, dim, pressure, visc, continuity):
     fg, _ = gradient_factor_scaled(kname, dim)
+    vdiff = difference(dim)
     PRESS = bool(pressure)
     MON = visc == "monaghan"
     MOR = visc == "morris"
@@ -55,12 +57,12 @@ def _force_pair(kname, dim, pressure, visc, continuity):
     # src/dst = (m, rho, p, v); p = (h, visc coefficient, b h^2, approach_only, 1/h, C of the kernel gradient);
     # acc = (f[, drho]).  One division per pair, 1/(rho_i rho_j), shared by the pressure and Morris terms.
     @numba.njit(inline="always")
-    def terms(i, j, d, r, src, dst, p):
+    def terms(i, j, d, dv, r, src, dst, p):
         """(F, v_ij . x_ij, s, cv): f_i += s x_ij + cv v_ij and drho_i += m_j (v_ij . x_ij) F."""
         F = fg(r, p[4], p[5])
         vr = 0.0
         for c in range(D):
-            vr += (dst[3][i, c] - src[3][j, c]) * d[c]
+            vr += dv[c] * d[c]
         s = 0.0
         cv = 0.0
         if FORCE:
@@ -80,11 +82,12 @@ def _force_pair(kname, dim, pressure, visc, continuity):
     @numba.njit(inline="always")
     def pair(i, j, e, d, r, src, dst, ef, p, acc):
         if r > 0.0:
-            F, vr, s, cv = terms(i, j, d, r, src, dst, p)
+            dv = vdiff(dst[3], src[3], i, j)
+            F, vr, s, cv = terms(i, j, d, dv, r, src, dst, p)
             if FORCE:
                 f = acc[0]
                 for c in range(D):
-                    f[i, c] += s * d[c] + cv * (dst[3][i, c] - src[3][j, c])
+                    f[i, c] += s * d[c] + cv * dv[c]
             if CONT:
                 acc[IC][i] += src[0][j] * vr * F
 
@@ -93,11 +96,12 @@ def _force_pair(kname, dim, pressure, visc, continuity):
     @numba.njit(inline="always")
     def pair_newton(i, j, e, d, r, src, dst, ef, p, acc):
         if r > 0.0:
-            F, vr, s, cv = terms(i, j, d, r, src, dst, p)
+            dv = vdiff(dst[3], src[3], i, j)
+            F, vr, s, cv = terms(i, j, d, dv, r, src, dst, p)
             if FORCE:
                 f = acc[0]
                 for c in range(D):
-                    fc = s * d[c] + cv * (dst[3][i, c] - src[3][j, c])
+                    fc = s * d[c] + cv * dv[c]
                     f[i, c] += fc
                     f[j, c] -= fc
             if CONT:

@@ -5,8 +5,8 @@ import pytest
 from pnd.solver.neighbours import NeighbourList, build_csr
 
 
-def brute_csr(x_dst, x_src, length, periodic, rcut, same):
-    """Reference CSR: minimum-image distance < rcut, j == i excluded when same."""
+def brute_csr(x_dst, x_src, length, periodic, rcut, same, half=False):
+    """Reference CSR: minimum-image distance < rcut, j == i excluded when same (only j > i if half)."""
     x_dst = np.asarray(x_dst, float)
     x_src = np.asarray(x_src, float)
     n_dst, dim = x_dst.shape
@@ -19,6 +19,8 @@ def brute_csr(x_dst, x_src, length, periodic, rcut, same):
     mask = r2 < rcut * rcut
     if same:
         np.fill_diagonal(mask, False)
+    if half:
+        mask = np.triu(mask, 1)
     counts = mask.sum(axis=1)
     offsets = np.zeros(n_dst + 1, dtype=np.int64)
     offsets[1:] = np.cumsum(counts)
@@ -43,6 +45,21 @@ def check(x_dst, x_src, lo, length, periodic, rcut, same):
         out[parallel] = (o, i)
     np.testing.assert_array_equal(out[False][0], out[True][0])
     np.testing.assert_array_equal(out[False][1], out[True][1])
+    if same:  # the half list: each pair once, in the row of its lower index
+        half_o, half_i = brute_csr(x_dst, x_src, length, per, rcut, same, half=True)
+        assert half_i.size * 2 == ref_i.size
+        longest = int(np.diff(half_o).max()) if half_o.size > 1 else 0
+        for parallel in (False, True):
+            for cap in (None, longest, longest - 1, longest + 7):
+                o, i = build_csr(x_dst, x_src, lo, length, per, rcut, same, parallel=parallel, cap=cap, half=True)
+                np.testing.assert_array_equal(o, half_o)
+                np.testing.assert_array_equal(i, half_i)
+        nl = NeighbourList(rcut, 0.0, same=True, half=True)
+        nl.update(x_dst, x_dst, lo, length, per)
+        assert nl.mean_neighbours() == pytest.approx(ref_i.size / len(x_dst))
+        fo, fi = nl.full()  # both halves merged: the full list again
+        np.testing.assert_array_equal(fo, ref_o)
+        np.testing.assert_array_equal(fi, ref_i)
     return ref_o, ref_i
 
 
@@ -234,3 +251,11 @@ def test_neighbour_list_parallel_matches_serial():
     np.testing.assert_array_equal(a.offsets, b.offsets)
     np.testing.assert_array_equal(a.indices, b.indices)
     assert a.mean_neighbours() == b.mean_neighbours() > 0
+
+
+def test_half_list_needs_one_set():
+    x = np.zeros((3, 2))
+    with pytest.raises(ValueError, match="half"):
+        build_csr(x, x, np.zeros(2), np.ones(2), np.zeros(2, np.uint8), 0.1, same=False, half=True)
+    with pytest.raises(ValueError, match="half"):
+        NeighbourList(0.1, 0.0, same=False, half=True)

@@ -49,26 +49,47 @@ def test_newton_equals_gather(dim, density, viscosity, parallel):
 
 @pytest.mark.parametrize("parallel", [False, True])
 def test_newton_bonds_equal_gather(parallel):
-    """Hooke bonds on a jittered periodic lattice: each bond once, the same forces as from both ends."""
+    """Hooke bonds with dashpots on a jittered periodic lattice: each bond held and visited once, the
+    same forces as from both ends; energy from the full list; the dashpots only dissipate."""
+    from pnd.scenes.peristalsis.damping import BondDamping
     from pnd.topology import grid_bonds
+
+    n, a = 12, 1e-2
+    pairs = grid_bonds((n, n), periodic=(True, True))
 
     def build(gather):
         rng = np.random.default_rng(3)
-        n, a = 12, 1e-2
         x = np.indices((n, n)).reshape(2, -1).T * a + rng.normal(0, 1e-3, (n * n, 2))
         g = pnd.Graph(2, pnd.Box(np.zeros(2), np.full(2, n * a), periodic=(True, True)))
-        lat = g.add_nodes("lattice", pnd.Solid, x=x % (n * a), m=1e-3)
-        pairs = grid_bonds((n, n), periodic=(True, True))
+        lat = g.add_nodes("lattice", pnd.Solid, x=x % (n * a), v=rng.normal(0, 1e-3, (n * n, 2)), m=1e-3)
         k = rng.uniform(0.5, 2.0, len(pairs))
-        es = g.connect(lat, "bond", lat, pnd.Hooke(k=k, r0=a), pairs=pairs)
+        es = [g.connect(lat, "bond", lat, pnd.Hooke(k=k, r0=a), pairs=pairs),
+              g.connect(lat, "damping", lat, BondDamping(c=2e-4), pairs=pairs)]
         if gather:
-            es.law.pair_newton = None
-        return pnd.Simulation(g, dt=1e-3, parallel=parallel), lat
+            for e in es:
+                e.law.pair_newton = None
+        return pnd.Simulation(g, dt=1e-3, parallel=parallel), lat, k
 
-    half, lh = build(False)
-    full, lf = build(True)
-    assert half.edges[0].newton(half.edges[0].directions[0]) and not full.edges[0].newton(full.edges[0].directions[0])
+    half, lh, k = build(False)
+    full, lf, _ = build(True)
+    for ce in half.edges:
+        (dr,) = ce.directions
+        assert ce.newton(dr) and dr.half and dr.indices.size == len(pairs)  # each bond once
+    assert not any(dr.half for ce in full.edges for dr in ce.directions)
     np.testing.assert_allclose(lh["f"], lf["f"], rtol=1e-12, atol=1e-15 * np.abs(lf["f"]).max())
-    half.run(50)
-    full.run(50)
+    # U = sum k (r - r0)^2 / 2 over the bonds, by numpy
+    d = lh["x"][pairs[:, 1]] - lh["x"][pairs[:, 0]]
+    d -= n * a * np.round(d / (n * a))
+    u = 0.5 * np.sum(k * (np.linalg.norm(d, axis=1) - a) ** 2)
+    assert half.energy()["('lattice', 'bond', 'lattice')"] == pytest.approx(u, rel=1e-12)
+    e = [half.energy()["total"]]
+    p0 = (lh["m"][:, None] * lh["v"]).sum(0)
+    for _ in range(5):
+        half.run(10)
+        full.run(10)
+        e.append(half.energy()["total"])
     np.testing.assert_allclose(lh["x"], lf["x"], rtol=0, atol=1e-13)
+    np.testing.assert_allclose(lh["v"], lf["v"], rtol=0, atol=1e-12 * np.abs(lf["v"]).max())
+    assert np.all(np.diff(e) < 1e-6 * e[0])  # dissipation only (to the integrator's round-off)
+    assert e[-1] < 0.999 * e[0]
+    np.testing.assert_allclose((lh["m"][:, None] * lh["v"]).sum(0), p0, atol=1e-15)

@@ -31,6 +31,21 @@ def _dash_pair(i, j, e, d, r, src, dst, ef, p, acc):
             f[i, c] += s * d[c]
 
 
+@numba.njit(inline="always")
+def _dash_newton(i, j, e, d, r, src, dst, ef, p, acc):
+    # one set with itself, each bond once: the same force along the bond, opposite on the other end
+    if r > 0.0:
+        v = dst[0]
+        vr = 0.0
+        for c in range(len(d)):
+            vr += (v[i, c] - v[j, c]) * d[c]
+        s = -p[0] * vr / (r * r)
+        f = acc[0]
+        for c in range(len(d)):
+            f[i, c] += s * d[c]
+            f[j, c] -= s * d[c]
+
+
 class BondDamping(EdgeKind):
     """Dashpot ``c`` (N s/m) along each bond of a bond list (bonds connectivity)."""
 
@@ -40,6 +55,7 @@ class BondDamping(EdgeKind):
     dst_reads = ("v",)
     writes = ("f",)
     pair = _dash_pair
+    pair_newton = _dash_newton
 
     def __init__(self, c):
         self.c = positive("BondDamping", "c", c, "N s/m")
