@@ -50,10 +50,16 @@ class DefaultUpdater:
 
     def __init__(self, nodeset, parallel: bool = False):
         self.ns = nodeset
-        self.kick_drift, self.kick, self.half_rate = _kernels(parallel)
+        self.use_threads(parallel)
         kind = nodeset.kind
         self.moves = kind.moves and nodeset.n > 0
         self.rates = [(q, dq) for q, dq in kind.rates if q in nodeset.fields and dq in nodeset.fields]
+
+    def use_threads(self, parallel: bool) -> None:
+        """Run the stages on every thread (``True``) or on one; the scheduler calls it with its choice for
+        the set's size (a parallel region costs more than a small set's stage: ``PARALLEL_THRESHOLD``)."""
+        self.parallel = bool(parallel)
+        self.kick_drift, self.kick, self.half_rate = _kernels(self.parallel)
 
     @property
     def active(self) -> bool:

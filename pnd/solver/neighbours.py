@@ -319,6 +319,26 @@ def _max_disp2(x, x0, length, periodic):
     return best
 
 
+@numba.njit(parallel=True, cache=False)
+def _max_disp2_parallel(x, x0, length, periodic):
+    """:func:`_max_disp2` on every thread: each takes a block of particles, then the blocks' maxima."""
+    n, dim = x.shape
+    T = numba.get_num_threads()
+    chunk = (n + T - 1) // T
+    best = np.zeros(T)
+    for t in numba.prange(T):
+        b = 0.0
+        for i in range(t * chunk, min(n, (t + 1) * chunk)):
+            s = 0.0
+            for d in range(dim):
+                dd = min_image(x[i, d] - x0[i, d], length[d], periodic[d])
+                s += dd * dd
+            if s > b:
+                b = s
+        best[t] = b
+    return best.max()
+
+
 # --------------------------------------------------------------------------- #
 # Python drivers (no loops over particles here, only over the <= 3 axes)
 # --------------------------------------------------------------------------- #
@@ -554,11 +574,12 @@ class NeighbourList:
         if self.offsets is None:
             return True
         lim2 = (0.5 * self.skin) ** 2
-        if x_dst.shape[0] and _max_disp2(x_dst, self._x_dst0, length, periodic) > lim2:
+        disp2 = _max_disp2_parallel if self.parallel else _max_disp2
+        if x_dst.shape[0] and disp2(x_dst, self._x_dst0, length, periodic) > lim2:
             return True
         if self._x_src0 is self._x_dst0:
             return False
-        return bool(x_src.shape[0] and _max_disp2(x_src, self._x_src0, length, periodic) > lim2)
+        return bool(x_src.shape[0] and disp2(x_src, self._x_src0, length, periodic) > lim2)
 
     def update(self, x_dst, x_src, lo, length, periodic, force=False) -> bool:
         """Rebuild the list (radius ``rcut + skin``, m) if needed (or ``force``); return True if rebuilt."""

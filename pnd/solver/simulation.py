@@ -203,6 +203,8 @@ class Simulation:
         self.updaters = []
         for ns in g.nodes.values():
             u = ns.kind.updater(ns)
+            if hasattr(u, "use_threads"):
+                u.use_threads(self._parallel(ns.n))
             if getattr(u, "active", True):
                 self.updaters.append(u)
         for u in self.updaters:

@@ -259,3 +259,20 @@ def test_half_list_needs_one_set():
         build_csr(x, x, np.zeros(2), np.ones(2), np.zeros(2, np.uint8), 0.1, same=False, half=True)
     with pytest.raises(ValueError, match="half"):
         NeighbourList(0.1, 0.0, same=False, half=True)
+
+
+def test_threaded_displacement_check_equals_serial():
+    """The skin check's largest minimum-image displacement, on every thread and on one (a max: exact)."""
+    from pnd.solver.neighbours import _max_disp2, _max_disp2_parallel
+
+    rng = np.random.default_rng(5)
+    L, per = np.array([1.0, 2.0, 0.5]), np.array([1, 0, 1], np.uint8)
+    x0 = rng.uniform(0, 1, (10_001, 3)) * L
+    x = x0 + rng.normal(0, 0.01, x0.shape)
+    x[::7, 0] += L[0]  # a wrapped coordinate is no displacement on a periodic axis
+    d = x - x0
+    d[:, 0] -= L[0] * np.round(d[:, 0] / L[0])
+    d[:, 2] -= L[2] * np.round(d[:, 2] / L[2])
+    ref = float(np.max((d ** 2).sum(1)))
+    assert _max_disp2(x, x0, L, per) == pytest.approx(ref, rel=1e-12)
+    assert _max_disp2_parallel(x, x0, L, per) == _max_disp2(x, x0, L, per)
