@@ -65,10 +65,11 @@ def _case(size, density):
 
 
 def _within(x, nl, L):
+    """Neighbours per particle closer than H (a half list's pairs counted at both ends)."""
     i = np.repeat(np.arange(len(x)), np.diff(nl.offsets))
     d = x[i] - x[nl.indices]
     d -= L * np.round(d / L)
-    return float(np.sum((d ** 2).sum(1) < H * H)) / len(x)
+    return (2.0 if nl.half else 1.0) * float(np.sum((d ** 2).sum(1) < H * H)) / len(x)
 
 
 CASES = {}

@@ -47,7 +47,8 @@ def time_sim(scene, sim, threads, ticks, n_particles=None, extra=None):
     n = n_particles if n_particles is not None else sum(ns.n for ns in sim.graph.nodes.values() if "x" in ns.fields)
     neigh = 0.0
     if sim.nlists:
-        tot = sum(nl.indices.size for nl in sim.nlists.values() if nl.indices is not None)
+        # list entries per particle, a half list's pairs counted at both ends (as a full list holds them)
+        tot = sum(nl.indices.size * (2 if nl.half else 1) for nl in sim.nlists.values() if nl.indices is not None)
         neigh = tot / max(1, n)
     split = profile(sim, max(5, ticks // 2))
     row = {

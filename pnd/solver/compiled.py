@@ -164,10 +164,10 @@ class CompiledEdge:
         T = max(1, numba.get_num_threads())
         loop = newton_loop_parallel(_plain(law.pair), _plain(law.pair_newton), self.dim, bool(law.include_self), len(acc),
                                     dr.half)
-        # one private copy of every accumulator per thread: the pair writes both of its ends
-        bufs = tuple(np.zeros((T,) + a.shape, dtype=a.dtype) for a in acc)
+        # one private copy of every accumulator per further thread (the first writes acc): a pair writes both ends
+        bufs = tuple(np.zeros((T - 1,) + a.shape, dtype=a.dtype) for a in acc)
         assert all(a.flags.c_contiguous for a in acc)  # fields are allocated contiguous: reshape gives views
-        flats = [(a.reshape(-1), b.reshape(T, -1)) for a, b in zip(acc, bufs)]
+        flats = [(a.reshape(-1), b.reshape(T - 1, -1)) for a, b in zip(acc, bufs)] if T > 1 else []
         xs = s.fields["x"]
         src = tuple(s.fields[f] for f in law.src_reads)
         dst = tuple(s.fields[f] for f in law.dst_reads)

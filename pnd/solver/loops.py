@@ -211,10 +211,12 @@ def _views(n_acc: int):
 def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc: int, half_list: bool = False):
     """The threaded :func:`newton_loop`: ``loop(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc, bufs)``.
 
-    ``bufs`` holds one zeroed per-thread copy of every accumulator (shape ``(T,) + acc.shape``):
-    block ``t`` of the destinations adds both ends of its pairs into copy ``t``, so no two
-    threads write the same memory.  The caller then sums the copies into ``acc`` (and zeroes
+    Thread ``t`` takes block ``t`` of the destinations and adds both ends of its pairs into its own
+    memory: thread 0 into ``acc`` itself, thread ``t > 0`` into copy ``t - 1`` of ``bufs`` (one
+    zeroed copy of every accumulator per further thread, shape ``(T - 1,) + acc.shape``), so no
+    two threads write the same memory.  The caller then adds the copies into ``acc`` (and zeroes
     them) with :func:`reduce_copies`.  Equal to the serial loop up to the order of additions.
+    (Until 2026-12-15 every thread had a copy: one more copy to zero and to sum per pass.)
 
     Tried on 2026-12-15 and left out: rows whose pairs stay inside the thread's block adding into
     ``acc`` directly, and only the rows that write past it (block ends, periodic faces) into the
@@ -231,12 +233,16 @@ def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc:
         if include_self:
             for i in numba.prange(n):
                 pair(i, i, -1, sep(xd, xd, i, i, L, per), 0.0, src, dst, ef, p, acc)
-        T = bufs[0].shape[0]
+        T = bufs[0].shape[0] + 1
         chunk = (n + T - 1) // T
         for t in numba.prange(T):
-            acc_t = views(bufs, t)
-            for i in range(t * chunk, min(n, (t + 1) * chunk)):
-                row(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc_t)
+            if t == 0:
+                for i in range(min(n, chunk)):
+                    row(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
+            else:
+                acc_t = views(bufs, t - 1)
+                for i in range(t * chunk, min(n, (t + 1) * chunk)):
+                    row(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc_t)
 
     return loop
 
