@@ -134,7 +134,7 @@ class CompiledEdge:
         newton = acc is None and _plain(fn) is _plain(law.pair) and self.newton(dr)
         half = dr.half
         if half and acc is None and not newton:  # pragma: no cover - Simulation marks half lists only for Newton users
-            raise RuntimeError(f"edge set {self.es.key}: a gather pass cannot run over a half neighbour list")
+            raise RuntimeError(f"edge set {self.es.key}: a gather pass cannot run over a half list (each pair held once)")
         if newton and self.parallel:
             return self._bind_newton_parallel(dr, tuple(d.fields[f] for f in acc_names))
         if newton:

@@ -21,7 +21,9 @@ How a build works (:func:`build_csr`):
    passes, count then fill into a preallocated ``indices`` array.  Every row is
    sorted by ``j`` so the result does not depend on the binning or the path.
    ``parallel=True`` runs the passes with ``numba.prange`` over destinations;
-   serial and parallel builds are identical.
+   serial and parallel builds are identical.  A half list (``half=True``, one
+   set with itself) keeps only ``j > i`` and skips the other candidates before
+   their distance test.
 
 Everything is compiled lazily on first call (``cache=False``).
 """
