@@ -23,10 +23,16 @@ from pnd.errors import GraphError
 
 
 @numba.njit(inline="always")
+def _repulsion_scale(r, p):
+    """``(A pi / r0) sin(pi r / r0) / r`` (N/m): times the separation, the force on the first end.
+    ``p = (A (J), r0 (m), pi/r0 (1/m), A pi/r0 (N))``."""
+    return p[3] * math.sin(p[2] * r) / r
+
+
+@numba.njit(inline="always")
 def _repulsion_pair(i, j, e, d, r, src, dst, ef, p, acc):
-    # p = (A (J), r0 (m), pi/r0 (1/m), A pi/r0 (N))
     if r > 0.0 and r < p[1]:
-        s = p[3] * math.sin(p[2] * r) / r
+        s = _repulsion_scale(r, p)
         f = acc[0]
         for c in range(len(d)):
             f[i, c] += s * d[c]
@@ -36,7 +42,7 @@ def _repulsion_pair(i, j, e, d, r, src, dst, ef, p, acc):
 def _repulsion_newton(i, j, e, d, r, src, dst, ef, p, acc):
     # one set with itself, each pair once: the opposite force on the other end
     if r > 0.0 and r < p[1]:
-        s = p[3] * math.sin(p[2] * r) / r
+        s = _repulsion_scale(r, p)
         f = acc[0]
         for c in range(len(d)):
             f[i, c] += s * d[c]

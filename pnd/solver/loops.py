@@ -35,7 +35,7 @@ FLAGS = {"contract"}
 """LLVM fast-math flags of every pair and node loop (and of the updaters): ``contract`` lets
 ``a * b + c`` become one fused multiply-add, rounded once.  Results change in the last bits only
 (more accurate, if anything); no reordering of sums, no approximations, NaN and inf still propagate
-(the guards rely on that).  Measured 10 % off the SPH box's pair pass (``docs/performance.md``)."""
+(the guards rely on that).  Measured about 8 % off the SPH box's pair pass (``docs/performance.md``)."""
 
 
 @functools.cache

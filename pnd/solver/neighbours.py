@@ -306,16 +306,22 @@ _compact_parallel = numba.njit(parallel=True, cache=False)(_compact_impl)
 SLAB_MAX = 1 << 24
 
 
+@numba.njit(inline="always", cache=False)
+def _disp2(x, x0, i, length, periodic):
+    """Squared minimum-image displacement of particle ``i`` since ``x0`` (m^2)."""
+    s = 0.0
+    for d in range(x.shape[1]):
+        dd = min_image(x[i, d] - x0[i, d], length[d], periodic[d])
+        s += dd * dd
+    return s
+
+
 @numba.njit(cache=False)
 def _max_disp2(x, x0, length, periodic):
     """Max over particles of the squared minimum-image displacement ``x - x0`` (m^2)."""
-    n, dim = x.shape
     best = 0.0
-    for i in range(n):
-        s = 0.0
-        for d in range(dim):
-            dd = min_image(x[i, d] - x0[i, d], length[d], periodic[d])
-            s += dd * dd
+    for i in range(x.shape[0]):
+        s = _disp2(x, x0, i, length, periodic)
         if s > best:
             best = s
     return best
@@ -324,17 +330,14 @@ def _max_disp2(x, x0, length, periodic):
 @numba.njit(parallel=True, cache=False)
 def _max_disp2_parallel(x, x0, length, periodic):
     """:func:`_max_disp2` on every thread: each takes a block of particles, then the blocks' maxima."""
-    n, dim = x.shape
+    n = x.shape[0]
     T = numba.get_num_threads()
     chunk = (n + T - 1) // T
     best = np.zeros(T)
     for t in numba.prange(T):
         b = 0.0
         for i in range(t * chunk, min(n, (t + 1) * chunk)):
-            s = 0.0
-            for d in range(dim):
-                dd = min_image(x[i, d] - x0[i, d], length[d], periodic[d])
-                s += dd * dd
+            s = _disp2(x, x0, i, length, periodic)
             if s > b:
                 b = s
         best[t] = b

@@ -216,13 +216,13 @@ class Simulation:
         lc = _list_cutoffs(ordered)
         self.edges = [CompiledEdge(es, g, self._parallel, self.nlists, self.skin, list_cutoff=lc) for es in ordered]
         # a list of one set with itself whose every user writes both ends of a pair holds each pair once
-        once = {}
+        users = {}
         for ce in self.edges:
             for dr in ce.directions:
                 if dr.nlist is not None:
-                    once[id(dr.nlist)] = (dr.nlist, once.get(id(dr.nlist), (None, True))[1] and ce.newton(dr))
-        for nl, all_newton in once.values():
-            nl.half = bool(nl.same and all_newton)
+                    users.setdefault(id(dr.nlist), (dr.nlist, []))[1].append(ce.newton(dr))
+        for nl, newton in users.values():
+            nl.half = nl.same and all(newton)
         for ce in self.edges:
             ce.bind()
         for key, nl in self.nlists.items():

@@ -19,13 +19,18 @@ from pnd.edges.base import EdgeKind, positive
 
 
 @numba.njit(inline="always")
+def _dash_scale(vd, vs, i, j, d, r, p):
+    """``-c ((v_i - v_j) . d) / r^2`` (N/m): times the separation ``d``, the force on end ``i``."""
+    vr = 0.0
+    for c in range(len(d)):
+        vr += (vd[i, c] - vs[j, c]) * d[c]
+    return -p[0] * vr / (r * r)
+
+
+@numba.njit(inline="always")
 def _dash_pair(i, j, e, d, r, src, dst, ef, p, acc):
     if r > 0.0:
-        vs, vd = src[0], dst[0]
-        vr = 0.0
-        for c in range(len(d)):
-            vr += (vd[i, c] - vs[j, c]) * d[c]
-        s = -p[0] * vr / (r * r)
+        s = _dash_scale(dst[0], src[0], i, j, d, r, p)
         f = acc[0]
         for c in range(len(d)):
             f[i, c] += s * d[c]
@@ -35,11 +40,7 @@ def _dash_pair(i, j, e, d, r, src, dst, ef, p, acc):
 def _dash_newton(i, j, e, d, r, src, dst, ef, p, acc):
     # one set with itself, each bond once: the same force along the bond, opposite on the other end
     if r > 0.0:
-        v = dst[0]
-        vr = 0.0
-        for c in range(len(d)):
-            vr += (v[i, c] - v[j, c]) * d[c]
-        s = -p[0] * vr / (r * r)
+        s = _dash_scale(dst[0], dst[0], i, j, d, r, p)
         f = acc[0]
         for c in range(len(d)):
             f[i, c] += s * d[c]
