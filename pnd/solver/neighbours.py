@@ -7,14 +7,15 @@ distances (:mod:`pnd.solver.geometry`).
 
 How a build works (:func:`build_csr`):
 
-1. A cell grid is laid over each axis with cell size ``>=`` the search radius.
-   Periodic axes are cut into ``floor(L / r)`` cells covering the box, and
+1. A cell grid is laid over each axis with cell size ``>=`` the search radius
+   over :data:`CELLS_PER_CUTOFF` (2: cells of ``r / 2``, a stencil of ±2 cells).
+   Periodic axes are cut into ``floor(2 L / r)`` cells covering the box, and
    coordinates are wrapped into the box for binning (stored positions may be
    unwrapped).  Non-periodic axes cover the actual extent of both particle
    sets (not the box), so particles that left the box are still found.
 2. Source particles are binned by a counting sort (cell ids -> ``cell_start``
    and a cell-ordered copy of their coordinates).
-3. Destinations visit the (deduped) 3**dim stencil of neighbouring cells.  A
+3. Destinations visit the (deduped) 5**dim stencil of neighbouring cells.  A
    :class:`NeighbourList` rebuild knows the previous build's longest row: each
    row is then found once, into a slab of that many slots plus a margin, and
    compacted.  The first build, or a row that outgrows its slot, uses two
@@ -37,6 +38,14 @@ import numpy as np
 from pnd.solver.geometry import min_image, wrap
 
 __all__ = ["build_csr", "NeighbourList"]
+
+CELLS_PER_CUTOFF = 2
+"""Cells per search radius along each axis: cells of at least ``r / 2`` and a stencil of ±2 cells.
+The stencil then covers 15.6 r^3 around a particle instead of 27 r^3 with cells of ``r`` (the ball
+within ``r`` is 4.2 r^3): 0.58x the candidates to test, for more and shorter runs of cells.  A
+rebuild of the paper tube's fluid (6,760 particles, half list): 5.7 ms with cells of ``r``, 5.3 ms
+with ``r / 2``; the laptop tube's lists, within the noise.  The lists are identical for any value
+(rows are sorted)."""
 
 # Cells are made this much larger than the search radius so that a rounding
 # error in binning can never put two particles closer than the radius more
@@ -134,9 +143,37 @@ def _fold(d, length, half, periodic):
 
 
 @numba.njit(inline="always", cache=False)
+def _scan(k0, k1, i, p0, p1, p2, xs, order, L0, L1, L2, h0, h1, h2, q0, q1, q2, r2, same, out, base, cap, cnt,
+          store):
+    """The candidates ``k0 <= k < k1`` of one run of cells, without a branch on the outcome.
+
+    A hit is as likely as not to follow a miss, so a branch on it mispredicts about once per hit
+    (that was half of a rebuild's time): every candidate is written to the row's next free slot
+    (``store``) and the slot kept only on a hit.  Slot ``cap`` of the row is the spare that takes
+    the writes once the row is full (a longer row makes the caller fall back to two passes).
+    """
+    for k in range(k0, k1):
+        j = order[k]
+        if same == 2 and j <= i:
+            continue
+        d0 = _fold(p0 - xs[k, 0], L0, h0, q0)
+        d1 = _fold(p1 - xs[k, 1], L1, h1, q1)
+        d2 = _fold(p2 - xs[k, 2], L2, h2, q2)
+        hit = d0 * d0 + d1 * d1 + d2 * d2 < r2
+        if same == 1:
+            hit = hit & (j != i)
+        if store:
+            out[base + min(cnt, cap)] = j
+        cnt += np.int64(hit)
+    return cnt
+
+
+@numba.njit(inline="always", cache=False)
 def _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
                lo3, periodic3, length3, r2, same, out, base, write, cap):
-    """Count (and, if ``write``, store the first ``cap`` from ``out[base]``) the neighbours of dst ``i``.
+    """Count the neighbours of dst ``i`` (``write`` 0) and store them from ``out[base]``: ``write`` 1
+    the first ``cap`` of them (an exact fill), ``write`` 2 into a slab row of ``cap + 1`` slots
+    (:func:`_scan`).
 
     ``same``: 0 two different sets, 1 one set (``j != i``), 2 one set, half list (``j > i`` only).
     """
@@ -162,25 +199,23 @@ def _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
     c2 = dcoords[i, 2]
     s2 = 0
     e2 = -1
-    if noff[2] == 1:
-        s1 = c2
-        e1 = c2
-    elif noff[2] == 2:  # periodic axis with 2 cells: both, once
+    w = offs[2, noff[2] - 1]  # reach of the stencil along the last axis (cells)
+    if noff[2] == n2 and offs[2, 0] == 0:  # every cell of the axis, each once (a single cell, or periodic and few)
         s1 = 0
         e1 = n2 - 1
     else:
-        s1 = c2 - 1
-        e1 = c2 + 1
+        s1 = c2 - w
+        e1 = c2 + w
         if s1 < 0:
-            s1 = 0
             if q2:
-                s2 = n2 - 1
+                s2 = n2 + s1
                 e2 = n2 - 1
+            s1 = 0
         if e1 >= n2:
-            e1 = n2 - 1
             if q2:
                 s2 = 0
-                e2 = 0
+                e2 = e1 - n2
+            e1 = n2 - 1
     cnt = 0
     for a in range(noff[0]):
         c0 = dcoords[i, 0] + offs[0, a]
@@ -210,20 +245,32 @@ def _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
                 else:
                     k0 = cell_start[row + s2]
                     k1 = cell_start[row + e2 + 1]
-                for k in range(k0, k1):
-                    if same == 2 and order[k] <= i:  # half list: skip before the distance test
-                        continue
-                    d0 = _fold(p0 - xs[k, 0], L0, h0, q0)
-                    d1 = _fold(p1 - xs[k, 1], L1, h1, q1)
-                    d2 = _fold(p2 - xs[k, 2], L2, h2, q2)
-                    rr = d0 * d0 + d1 * d1 + d2 * d2
-                    if rr < r2:
-                        j = order[k]
-                        if same == 1 and j == i:
+                if write == 1:
+                    for k in range(k0, k1):
+                        if same == 2 and order[k] <= i:  # half list: skip before the distance test
                             continue
-                        if write and cnt < cap:
-                            out[base + cnt] = j
-                        cnt += 1
+                        d0 = _fold(p0 - xs[k, 0], L0, h0, q0)
+                        d1 = _fold(p1 - xs[k, 1], L1, h1, q1)
+                        d2 = _fold(p2 - xs[k, 2], L2, h2, q2)
+                        rr = d0 * d0 + d1 * d1 + d2 * d2
+                        if rr < r2:
+                            j = order[k]
+                            if same == 1 and j == i:
+                                continue
+                            if cnt < cap:
+                                out[base + cnt] = j
+                            cnt += 1
+                # one loop per mode, the mode a constant in each (a loop testing it and the
+                # periodic flags at run time kept its branches: 1.8x slower)
+                elif same == 0:
+                    cnt = _scan(k0, k1, i, p0, p1, p2, xs, order, L0, L1, L2, h0, h1, h2, q0, q1, q2, r2,
+                                0, out, base, cap, cnt, write == 2)
+                elif same == 1:
+                    cnt = _scan(k0, k1, i, p0, p1, p2, xs, order, L0, L1, L2, h0, h1, h2, q0, q1, q2, r2,
+                                1, out, base, cap, cnt, write == 2)
+                else:
+                    cnt = _scan(k0, k1, i, p0, p1, p2, xs, order, L0, L1, L2, h0, h1, h2, q0, q1, q2, r2,
+                                2, out, base, cap, cnt, write == 2)
     return cnt
 
 
@@ -238,7 +285,7 @@ def _count_impl(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs
     for t in numba.prange(n):
         i = dorder[t]
         counts[i] = _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
-                               lo3, periodic3, length3, r2, same, dummy, 0, False, 0)
+                               lo3, periodic3, length3, r2, same, dummy, 0, 0, 0)
     return counts
 
 
@@ -250,7 +297,7 @@ def _fill_impl(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
         s = offsets[i]
         e = offsets[i + 1]
         _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
-                   lo3, periodic3, length3, r2, same, indices, s, True, e - s)
+                   lo3, periodic3, length3, r2, same, indices, s, 1, e - s)
         _sort_row(indices, s, e)
 
 
@@ -269,7 +316,7 @@ def _sort_row(indices, s, e):
 
 
 # One pass instead of count-then-fill, when the longest row is known to within a margin (the
-# previous build's): every row is written into a slab of ``cap`` slots, counted beyond it, and
+# previous build's): every row is written into a slab of ``cap`` slots (and a spare), counted beyond it, and
 # compacted.  A row longer than ``cap`` makes the caller fall back to the two passes.
 def _fill_capped_impl(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
                       lo3, periodic3, length3, r2, same, cap, slab):
@@ -278,7 +325,7 @@ def _fill_capped_impl(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff
     for t in numba.prange(n):
         i = dorder[t]
         counts[i] = _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
-                               lo3, periodic3, length3, r2, same, slab, i * cap, True, cap)
+                               lo3, periodic3, length3, r2, same, slab, i * (cap + 1), 2, cap)
     return counts
 
 
@@ -288,7 +335,7 @@ def _compact_impl(counts, cap, slab, offsets, indices):
         s = offsets[i]
         c = counts[i]
         for k in range(c):
-            indices[s + k] = slab[i * cap + k]
+            indices[s + k] = slab[i * (cap + 1) + k]
         _sort_row(indices, s, s + c)
 
 
@@ -374,7 +421,7 @@ def _grid(x_dst, x_src, lo, length, periodic, r, n_total):
             extent[d] = vmax - vmin
         if not np.isfinite(extent[d]):
             raise ValueError("build_csr: positions must be finite")
-        n = math.floor(extent[d] / (r * _CELL_PAD)) if extent[d] > 0 else 1
+        n = math.floor(extent[d] * CELLS_PER_CUTOFF / (r * _CELL_PAD)) if extent[d] > 0 else 1
         ncell[d] = max(1, min(n, 2**40))
     # Keep the grid proportional to the particle count (a far-away outlier on a
     # non-periodic axis must not allocate a huge grid): coarsening only makes
@@ -385,20 +432,21 @@ def _grid(x_dst, x_src, lo, length, periodic, r, n_total):
         ncell[d] = max(1, ncell[d] // 2)
     for d in range(dim):
         cell[d] = extent[d] / ncell[d] if extent[d] > 0 else 1.0
-    # Stencil offsets per axis, deduped: a periodic axis with 2 cells reaches
-    # its other cell through +1 only, an axis with 1 cell only through 0.
+    # Stencil offsets per axis (cells), deduped: ±CELLS_PER_CUTOFF, or, on a periodic axis with fewer
+    # cells than that stencil spans, each cell once (offsets 0 … n-1, wrapped).
+    w = CELLS_PER_CUTOFF
     noff = np.ones(3, dtype=np.int64)
-    offs = np.zeros((3, 3), dtype=np.int64)
+    offs = np.zeros((3, 2 * w + 1), dtype=np.int64)
     for d in range(3):
-        if ncell[d] == 1:
+        n = int(ncell[d])
+        if n == 1:
             noff[d] = 1
-            offs[d, 0] = 0
-        elif ncell[d] == 2 and d < dim and periodic[d]:
-            noff[d] = 2
-            offs[d, :2] = (0, 1)
+        elif d < dim and periodic[d] and n < 2 * w + 1:
+            noff[d] = n
+            offs[d, :n] = np.arange(n)
         else:
-            noff[d] = 3
-            offs[d, :] = (-1, 0, 1)
+            noff[d] = 2 * w + 1
+            offs[d, :] = np.arange(-w, w + 1)
     return origin, cell, ncell, noff, offs
 
 
@@ -479,9 +527,9 @@ def build_csr(x_dst, x_src, lo, length, periodic, rcut, same, parallel=False, ca
     lo3 = np.zeros(3)
     lo3[:dim] = lo
     r2 = rcut * rcut
-    if cap is not None and 0 < cap and n_dst * int(cap) <= SLAB_MAX:
+    if cap is not None and 0 < cap and n_dst * (int(cap) + 1) <= SLAB_MAX:
         cap = int(cap)
-        slab = np.empty(n_dst * cap, dtype=np.int64)
+        slab = np.empty(n_dst * (cap + 1), dtype=np.int64)
         once = _fill_capped_parallel if parallel else _fill_capped_serial
         counts = once(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
                       lo3, periodic3, length3, r2, mode, cap, slab)

@@ -139,6 +139,24 @@ def test_few_cells_on_periodic_axis(frac):
     check(x1, x1[:10], [0.0], [1.0], (True,), 0.45, False)
 
 
+@pytest.mark.parametrize("cells", [1, 2, 3])
+@pytest.mark.parametrize("frac", [0.49, 0.41, 0.3, 0.23, 0.17])
+def test_cells_per_cutoff(monkeypatch, cells, frac):
+    """Any number of cells per cutoff gives the brute-force lists, also where a periodic axis has fewer
+    cells than the stencil spans (it is then scanned once) and on open axes of a few cells."""
+    import pnd.solver.neighbours as nb
+
+    monkeypatch.setattr(nb, "CELLS_PER_CUTOFF", cells)
+    rng = np.random.default_rng(7)
+    length = np.array([1.0, 1.3, 2.0])
+    x = rng.random((250, 3)) * length
+    rcut = frac * length[0]
+    check(x, x, np.zeros(3), length, (True, False, True), rcut, True)
+    check(x, x[:70] + 0.1, np.zeros(3), length, (True, True, False), rcut, False)
+    x2 = rng.random((120, 2)) * length[:2]
+    check(x2, x2, np.zeros(2), length[:2], (True, True), rcut, True)
+
+
 def test_far_outlier_does_not_blow_up_grid():
     """A particle far outside a non-periodic box coarsens the grid instead of allocating it."""
     rng = np.random.default_rng(9)
