@@ -103,19 +103,22 @@ class CompiledEdge:
         self.directions.append(Direction(self.es, s, d, np.inf, ef, offsets=off, indices=ind))
 
     def bind(self):
-        """Make ``calls`` (the per-tick callables); after the neighbour lists' ``half`` flags are set."""
+        """Make ``calls`` (the per-tick callables) and ``calls_1`` (the same on one thread: the serial
+        loops, for a run with one numba thread); after the neighbour lists' ``half`` flags are set."""
+        self.calls = self._make_calls(self.parallel)
+        self.calls_1 = self._make_calls(False) if self.parallel else self.calls
+
+    def _make_calls(self, parallel):
         law = self.es.law
-        self.calls = []
         if self.conn == "self":
             ns = self.es.dst.set
             dst = tuple(ns.fields[f] for f in law.dst_reads)
             acc = tuple(ns.fields[f] for f in tuple(law.writes) + tuple(law.sets))
-            loop = node_loop(_plain(law.node), self.parallel)
+            loop = node_loop(_plain(law.node), parallel)
             idx, L, per, ef, p = self.idx, self.L, self.per, self.ef, self.p
-            self.calls.append(lambda: loop(idx, L, per, dst, ef, p, acc))
-            return
-        for dr in self.directions:
-            self.calls.append(self._bind_direction(dr, law.pair, tuple(law.writes) + tuple(law.sets)))
+            return [lambda: loop(idx, L, per, dst, ef, p, acc)]
+        return [self._bind_direction(dr, law.pair, tuple(law.writes) + tuple(law.sets), parallel=parallel)
+                for dr in self.directions]
 
     def newton(self, dr) -> bool:
         """Whether direction ``dr`` visits each pair once (:func:`pnd.solver.loops.newton_loop`):
@@ -128,19 +131,20 @@ class CompiledEdge:
         # the threaded pass has per-thread views for 1-3 accumulators
         return not (self.parallel and len(es.law.writes) + len(es.law.sets) > 3)
 
-    def _bind_direction(self, dr, fn, acc_names, acc=None):
+    def _bind_direction(self, dr, fn, acc_names, acc=None, parallel=None):
         law = self.es.law
+        parallel = self.parallel if parallel is None else parallel
         s, d = dr.src, dr.dst
         newton = acc is None and _plain(fn) is _plain(law.pair) and self.newton(dr)
         half = dr.half
         if half and acc is None and not newton:  # pragma: no cover - Simulation marks half lists only for Newton users
             raise RuntimeError(f"edge set {self.es.key}: a gather pass cannot run over a half list (each pair held once)")
-        if newton and self.parallel:
+        if newton and parallel:
             return self._bind_newton_parallel(dr, tuple(d.fields[f] for f in acc_names))
         if newton:
             loop = newton_loop(_plain(law.pair), _plain(law.pair_newton), self.dim, bool(law.include_self), half)
         else:
-            loop = csr_loop(_plain(fn), self.dim, self.parallel, bool(law.include_self and s is d))
+            loop = csr_loop(_plain(fn), self.dim, parallel, bool(law.include_self and s is d))
         xs, xd = s.fields["x"], d.fields["x"]
         src = tuple(s.fields[f] for f in law.src_reads)
         dst = tuple(d.fields[f] for f in law.dst_reads)

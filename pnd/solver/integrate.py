@@ -59,26 +59,26 @@ class DefaultUpdater:
         """Run the stages on every thread (``True``) or on one; the scheduler calls it with its choice for
         the set's size (a parallel region costs more than a small set's stage: ``PARALLEL_THRESHOLD``)."""
         self.parallel = bool(parallel)
-        self.kick_drift, self.kick, self.half_rate = _kernels(self.parallel)
 
-    @property
-    def active(self) -> bool:
-        return self.moves or bool(self.rates)
-
-    def bind(self, dt: float):
-        """Pre-bound callables ``(stage1, stage2)`` for time step ``dt`` (s)."""
+    def bind(self, dt: float, threads: bool | None = None):
+        """Pre-bound callables ``(stage1, stage2)`` for time step ``dt`` (s); ``threads=False`` binds the
+        one-thread kernels whatever :meth:`use_threads` chose."""
+        kd, k, hr = _kernels(self.parallel if threads is None else (self.parallel and threads))
         f = self.ns.fields
         calls1, calls2 = [], []
         if self.moves:
             x, v, frc, m = f["x"], f["v"], f["f"], f["m"]
-            kd, k = self.kick_drift, self.kick
             calls1.append(lambda: kd(x, v, frc, m, dt))
             calls2.append(lambda: k(v, frc, m, dt))
         for q, dq in self.rates:
-            a, b, hr = f[q], f[dq], self.half_rate
+            a, b = f[q], f[dq]
             calls1.append(lambda a=a, b=b: hr(a, b, dt))
             calls2.append(lambda a=a, b=b: hr(a, b, dt))
         return calls1, calls2
+
+    @property
+    def active(self) -> bool:
+        return self.moves or bool(self.rates)
 
     def describe(self, stage: int) -> list[str]:
         out = []

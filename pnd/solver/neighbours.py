@@ -567,6 +567,9 @@ class NeighbourList:
     of its lower index (:func:`build_csr`); the scheduler asks for it when
     every kind that uses the list writes both ends of a pair.
 
+    ``parallel``: the build and the skin check run threaded while numba has more than one thread
+    (the results are the same either way).
+
     Attributes: ``rcut``, ``skin`` (m), ``same``, ``half``, ``parallel``,
     ``offsets``, ``indices`` (CSR as from :func:`build_csr`, ``None`` before
     the first build) and ``n_builds``.
@@ -627,7 +630,7 @@ class NeighbourList:
         if self.offsets is None:
             return True
         lim2 = (0.5 * self.skin) ** 2
-        disp2 = _max_disp2_parallel if self.parallel else _max_disp2
+        disp2 = _max_disp2_parallel if (self.parallel and numba.get_num_threads() > 1) else _max_disp2
         if x_dst.shape[0] and disp2(x_dst, self._x_dst0, length, periodic) > lim2:
             return True
         if self._x_src0 is self._x_dst0:
@@ -639,7 +642,8 @@ class NeighbourList:
         if not force and not self.needs_rebuild(x_dst, x_src, length, periodic):
             return False
         self.offsets, self.indices = build_csr(x_dst, x_src, lo, length, periodic,
-                                               self.rcut + self.skin, self.same, self.parallel, cap=self._cap,
+                                               self.rcut + self.skin, self.same,
+                                               self.parallel and numba.get_num_threads() > 1, cap=self._cap,
                                                half=self.half)
         # the next build's slab: the longest row now plus a margin for the particles that gather
         # while they move less than the skin (a longer row only costs the two-pass fallback)

@@ -20,6 +20,8 @@ def profile(sim, n_ticks: int = 100) -> dict:
     for k in edge_names:
         parts[k] = 0.0
     k_neuron = sim.clocks.get("neuron")
+    one = sim.one_thread()
+    stage1, stage2 = (sim._stage1_1, sim._stage2_1) if one else (sim._stage1, sim._stage2)
     for _ in range(n_ticks):
         t = sim.tick
         t0 = clock()
@@ -38,7 +40,7 @@ def profile(sim, n_ticks: int = 100) -> dict:
                     h.fn(sim)
             parts["hooks"] += clock() - t2
         t0 = clock()
-        for c in sim._stage1:
+        for c in stage1:
             c()
         t1 = clock()
         for nl, xd, xs, lo, L, per in sim._nl_args:
@@ -53,11 +55,11 @@ def profile(sim, n_ticks: int = 100) -> dict:
         parts["zero"] += t3 - t2
         for name, ce in zip(edge_names, sim.edges):
             ta = clock()
-            for c in ce.calls:
+            for c in (ce.calls_1 if one else ce.calls):
                 c()
             parts[name] += clock() - ta
         t0 = clock()
-        for c in sim._stage2:
+        for c in stage2:
             c()
         parts["updates"] += clock() - t0
         sim.tick = t + 1

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from pnd.errors import PlanError
@@ -249,16 +250,25 @@ class Simulation:
         self.plan = Plan(self.dt, dict(self.clocks), steps, {ns.name: tuple(ns.fields) for ns in g.nodes.values()})
         self._bind()
 
-    def _bind_stages(self, dt):
+    def _bind_stages(self, dt, one_thread=False):
+        """``(stage1, stage2)`` callables for step ``dt`` (s); ``one_thread``: the threaded updaters'
+        one-thread kernels (a custom updater without a ``parallel`` flag is bound as it is)."""
         s1, s2 = [], []
         for u in self.updaters:
-            a, b = u.bind(dt)
+            a, b = u.bind(dt, threads=False) if (one_thread and getattr(u, "parallel", False)) else u.bind(dt)
             s1 += a
             s2 += b
         return s1, s2
 
     def _bind(self):
         self._stage1, self._stage2 = self._bind_stages(self.dt)
+        # A set large enough for threaded loops runs them only while numba has more than one thread:
+        # on one, the serial loops are faster (no parallel region, no per-thread copies) and give the
+        # same numbers (rows in the same order; the first thread writes the accumulators itself).
+        self._threaded = any(ce.calls_1 is not ce.calls for ce in self.edges) or any(
+            getattr(u, "parallel", False) for u in self.updaters)
+        self._stage1_1, self._stage2_1 = self._bind_stages(self.dt, one_thread=True)
+        self._edge_calls_1 = [c for ce in self.edges for c in ce.calls_1]
         box = self.graph.box
         lo, L, per = box.lo, box.length, box.periodic_mask
         self._nl_args = []
@@ -268,6 +278,10 @@ class Simulation:
             self._nl_args.append((nl, xd, xs, lo, L, per))
         self._edge_calls = [c for ce in self.edges for c in ce.calls]
         self._neuron_k = self.clocks.get("neuron")
+
+    def one_thread(self) -> bool:
+        """Whether this tick runs the one-thread variant of the threaded loops (numba has one thread now)."""
+        return self._threaded and numba.get_num_threads() == 1
 
     # -- running -------------------------------------------------------------------
     @property
@@ -287,7 +301,7 @@ class Simulation:
     def _forces(self):
         for a in self._zero:
             a.fill(0.0)
-        for c in self._edge_calls:
+        for c in (self._edge_calls_1 if self.one_thread() else self._edge_calls):
             c()
 
     def refresh(self) -> None:
@@ -325,7 +339,12 @@ class Simulation:
             n_sub = self.substeps
         else:
             n_sub = 1
-        s1, s2 = (self._stage1, self._stage2) if n_sub == 1 else self._stages[n_sub]
+        one = self._threaded and numba.get_num_threads() == 1
+        if n_sub == 1:
+            s1, s2 = (self._stage1_1, self._stage2_1) if one else (self._stage1, self._stage2)
+        else:
+            s1, s2 = self._stages[n_sub][one]
+        calls = self._edge_calls_1 if one else self._edge_calls
         for _ in range(n_sub):
             for c in s1:
                 c()
@@ -334,7 +353,7 @@ class Simulation:
                     nl.update(xd, xs, lo, L, per, force=True)
             for a in self._zero:
                 a.fill(0.0)
-            for c in self._edge_calls:
+            for c in calls:
                 c()
             for c in s2:
                 c()
@@ -407,7 +426,7 @@ class Simulation:
                 f"Simulation (adaptive): tick {self.tick} needs {n} sub-steps of dt = {self.dt:.4g} s "
                 f"(stable dt {res.dt:.4g} s set by {res.limiting}), more than max_substeps = {self.max_substeps}")
         if n > 1 and n not in self._stages:
-            self._stages[n] = self._bind_stages(self.dt / n)
+            self._stages[n] = (self._bind_stages(self.dt / n), self._bind_stages(self.dt / n, one_thread=True))
         self.substeps = n
 
     def check_dt(self) -> None:
