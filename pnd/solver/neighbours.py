@@ -151,6 +151,8 @@ def _scan(k0, k1, i, p0, p1, p2, xs, order, L0, L1, L2, h0, h1, h2, q0, q1, q2, 
     (that was half of a rebuild's time): every candidate is written to the row's next free slot
     (``store``) and the slot kept only on a hit.  Slot ``cap`` of the row is the spare that takes
     the writes once the row is full (a longer row makes the caller fall back to two passes).
+    A half list (``same`` 2) still skips ``j <= i`` before the distance: measured faster on the
+    laptop and paper tubes than testing every candidate's distance.
     """
     for k in range(k0, k1):
         j = order[k]
