@@ -43,9 +43,11 @@ CELLS_PER_CUTOFF = 2
 """Cells per search radius along each axis: cells of at least ``r / 2`` and a stencil of ±2 cells.
 The stencil then covers 15.6 r^3 around a particle instead of 27 r^3 with cells of ``r`` (the ball
 within ``r`` is 4.2 r^3): 0.58x the candidates to test, for more and shorter runs of cells.  A
-rebuild of the paper tube's fluid (6,760 particles, half list): 5.7 ms with cells of ``r``, 5.3 ms
-with ``r / 2``; the laptop tube's lists, within the noise.  The lists are identical for any value
-(rows are sorted)."""
+rebuild of the paper tube's fluid (6,760 particles, half list, ~14 per cell of ``r``): 5.7 ms with
+cells of ``r``, 5.3 ms with ``r / 2``.  On the laptop tube's sparser fluid the more and shorter runs
+cost more than they save (its half list 306-320 → 366-371 us, its membrane-fluid list 494-524 →
+483-506 us, against the code before both levers).  The lists are identical for any value (rows are
+sorted)."""
 
 # Cells are made this much larger than the search radius so that a rounding
 # error in binning can never put two particles closer than the radius more
@@ -247,7 +249,7 @@ def _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
                 else:
                     k0 = cell_start[row + s2]
                     k1 = cell_start[row + e2 + 1]
-                if write == 1:
+                if write == 1:  # the exact fill keeps its branch: a spare-slot write would land in the next row
                     for k in range(k0, k1):
                         if same == 2 and order[k] <= i:  # half list: skip before the distance test
                             continue

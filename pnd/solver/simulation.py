@@ -267,7 +267,8 @@ class Simulation:
         # same numbers (rows in the same order; the first thread writes the accumulators itself).
         self._threaded = any(ce.calls_1 is not ce.calls for ce in self.edges) or any(
             getattr(u, "parallel", False) for u in self.updaters)
-        self._stage1_1, self._stage2_1 = self._bind_stages(self.dt, one_thread=True)
+        self._stage1_1, self._stage2_1 = (self._bind_stages(self.dt, one_thread=True) if self._threaded
+                                          else (self._stage1, self._stage2))
         self._edge_calls_1 = [c for ce in self.edges for c in ce.calls_1]
         box = self.graph.box
         lo, L, per = box.lo, box.length, box.periodic_mask
@@ -339,7 +340,7 @@ class Simulation:
             n_sub = self.substeps
         else:
             n_sub = 1
-        one = self._threaded and numba.get_num_threads() == 1
+        one = self.one_thread()
         if n_sub == 1:
             s1, s2 = (self._stage1_1, self._stage2_1) if one else (self._stage1, self._stage2)
         else:

@@ -40,10 +40,17 @@ def threads():
     numba.set_num_threads(prev)
 
 
+def _refuse():
+    raise AssertionError("a threaded loop ran on one numba thread")
+
+
 def test_one_thread_variant_equals_serial_scene(threads):
     numba.set_num_threads(1)
     threaded, serial = _scene(True), _scene(False)
     assert threaded.one_thread() and not serial.one_thread()  # the serial scene has no threaded loops
+    # on one thread the tick must not call the threaded variant at all
+    threaded._edge_calls = [_refuse] * len(threaded._edge_calls)
+    threaded._stage1 = threaded._stage2 = [_refuse]
     threaded.run(60)
     serial.run(60)
     a, b = _state(threaded), _state(serial)
@@ -56,7 +63,8 @@ def test_threaded_run_equals_serial_up_to_rounding(threads):
     numba.set_num_threads(2)
     threaded, serial = _scene(True), _scene(False)
     assert threaded._threaded and not threaded.one_thread()
-    assert threaded._edge_calls != threaded._edge_calls_1  # two variants bound
+    threaded._edge_calls_1 = [_refuse] * len(threaded._edge_calls_1)  # on two threads: the threaded variant only
+    threaded._stage1_1 = threaded._stage2_1 = [_refuse]
     threaded.run(60)
     serial.run(60)
     a, b = _state(threaded), _state(serial)
