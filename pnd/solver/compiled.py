@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pnd.solver.loops import csr_from_pairs, csr_loop, newton_loop, newton_loop_parallel, node_loop, reduce_copies
+from pnd.solver.loops import csr_from_pairs, csr_loop, newton_loop, newton_loop_parallel, node_loop
 
 
 def _plain(fn):
@@ -15,8 +15,10 @@ def _plain(fn):
 class Direction:
     """One destination-major pass of an edge set: ``dst`` receives from ``src``."""
 
-    def __init__(self, es, src, dst, rc2, ef, offsets=None, indices=None, nlist=None):
+    def __init__(self, es, src, dst, rc2, ef, offsets=None, indices=None, nlist=None, periodic=None):
         self.es, self.src, self.dst = es, src, dst
+        self.periodic = periodic
+        self._plain = None
         self.rc2 = rc2
         self.ef = ef
         self.offsets, self.indices, self.nlist = offsets, indices, nlist
@@ -28,9 +30,21 @@ class Direction:
         return self.nlist.half if self.nlist is not None else self._full is not None
 
     def csr(self):
+        """``(offsets, indices, plain)`` now (a neighbour rebuild replaces the arrays)."""
         if self.nlist is not None:
-            return self.nlist.offsets, self.nlist.indices
-        return self.offsets, self.indices
+            return self.nlist.offsets, self.nlist.indices, self.nlist.plain
+        return self.offsets, self.indices, self.plain
+
+    @property
+    def plain(self):
+        """Bonds: every row plain (no minimum image) where no axis is periodic, none otherwise: stored
+        positions are never wrapped, so a bond across a periodic face keeps its box-length difference."""
+        if self.nlist is not None:
+            return self.nlist.plain
+        n = self.offsets.shape[0] - 1
+        if self._plain is None or self._plain.shape[0] != n:
+            self._plain = np.full(n, 0 if self.periodic.any() else 1, dtype=np.uint8)
+        return self._plain
 
     def full(self):
         """``(offsets, indices, ef)`` with every pair at both ends (a gather pass on request, e.g. energy)."""
@@ -100,7 +114,7 @@ class CompiledEdge:
     def _add_bonds(self, s, d, src_idx, dst_idx, bid, arrays):
         off, ind, order = csr_from_pairs(np.asarray(src_idx, np.int64), np.asarray(dst_idx, np.int64), d.n)
         ef = tuple(a[bid[order]] for a in arrays)
-        self.directions.append(Direction(self.es, s, d, np.inf, ef, offsets=off, indices=ind))
+        self.directions.append(Direction(self.es, s, d, np.inf, ef, offsets=off, indices=ind, periodic=self.per))
 
     def bind(self):
         """Make ``calls`` (the per-tick callables) and ``calls_1`` (the same on one thread: the serial
@@ -153,12 +167,13 @@ class CompiledEdge:
         L, per, rc2, ef, p = self.L, self.per, dr.rc2, dr.ef, self.p
         if half and not newton:  # an on-request gather (energy): both ends of every pair, now
             off, ind, ef = dr.full()
-            return lambda: loop(xd, xs, L, per, off, ind, rc2, src, dst, ef, p, acc)
+            none = np.zeros(off.shape[0] - 1, dtype=np.uint8)  # minimum images everywhere: no plain rows known
+            return lambda: loop(xd, xs, L, per, off, ind, none, rc2, src, dst, ef, p, acc)
         if dr.nlist is not None:
             nl = dr.nlist
-            return lambda: loop(xd, xs, L, per, nl.offsets, nl.indices, rc2, src, dst, ef, p, acc)
-        off, ind = dr.offsets, dr.indices
-        return lambda: loop(xd, xs, L, per, off, ind, rc2, src, dst, ef, p, acc)
+            return lambda: loop(xd, xs, L, per, nl.offsets, nl.indices, nl.plain, rc2, src, dst, ef, p, acc)
+        off, ind, plain = dr.offsets, dr.indices, dr.plain
+        return lambda: loop(xd, xs, L, per, off, ind, plain, rc2, src, dst, ef, p, acc)
 
     def _bind_newton_parallel(self, dr, acc):
         import numba
@@ -170,18 +185,15 @@ class CompiledEdge:
                                     dr.half)
         # one private copy of every accumulator per further thread (the first writes acc): a pair writes both ends
         bufs = tuple(np.zeros((T - 1,) + a.shape, dtype=a.dtype) for a in acc)
-        assert all(a.flags.c_contiguous for a in acc)  # fields are allocated contiguous: reshape gives views
-        flats = [(a.reshape(-1), b.reshape(T - 1, -1)) for a, b in zip(acc, bufs)] if T > 1 else []
+        assert all(a.flags.c_contiguous for a in acc)  # fields are allocated contiguous: the sum reshapes them
         xs = s.fields["x"]
         src = tuple(s.fields[f] for f in law.src_reads)
         dst = tuple(s.fields[f] for f in law.dst_reads)
         L, per, rc2, ef, p = self.L, self.per, dr.rc2, dr.ef, self.p
 
         def call():
-            off, ind = dr.csr()  # read per call: a neighbour rebuild replaces the arrays
-            loop(xs, xs, L, per, off, ind, rc2, src, dst, ef, p, acc, bufs)
-            for a, b in flats:
-                reduce_copies(a, b)
+            off, ind, plain = dr.csr()  # read per call: a neighbour rebuild replaces the arrays
+            loop(xs, xs, L, per, off, ind, plain, rc2, src, dst, ef, p, acc, bufs)
 
         return call
 

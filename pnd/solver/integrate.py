@@ -19,22 +19,26 @@ from pnd.solver.loops import FLAGS
 
 
 @functools.cache
-def _kernels(parallel: bool):
+def _kernels(parallel: bool, dim: int):
+    # the dimension a constant of each compiled kernel: the compiler writes the axes out
+    # (a loop over x.shape[1] made the 15k SPH box's kicks 1.5x slower; same numbers)
+    D = int(dim)
+
     @numba.njit(parallel=parallel, nogil=True, fastmath=FLAGS)
     def kick_drift(x, v, f, m, dt):
-        n, dim = x.shape
+        n = x.shape[0]
         for i in numba.prange(n):
             a = 0.5 * dt / m[i]
-            for k in range(dim):
+            for k in range(D):
                 v[i, k] += a * f[i, k]
                 x[i, k] += dt * v[i, k]
 
     @numba.njit(parallel=parallel, nogil=True, fastmath=FLAGS)
     def kick(v, f, m, dt):
-        n, dim = v.shape
+        n = v.shape[0]
         for i in numba.prange(n):
             a = 0.5 * dt / m[i]
-            for k in range(dim):
+            for k in range(D):
                 v[i, k] += a * f[i, k]
 
     @numba.njit(parallel=parallel, nogil=True, fastmath=FLAGS)
@@ -63,8 +67,9 @@ class DefaultUpdater:
     def bind(self, dt: float, threads: bool | None = None):
         """Pre-bound callables ``(stage1, stage2)`` for time step ``dt`` (s); ``threads=False`` binds the
         one-thread kernels whatever :meth:`use_threads` chose."""
-        kd, k, hr = _kernels(self.parallel if threads is None else (self.parallel and threads))
         f = self.ns.fields
+        dim = f["x"].shape[1] if "x" in f else 1
+        kd, k, hr = _kernels(self.parallel if threads is None else (self.parallel and threads), dim)
         calls1, calls2 = [], []
         if self.moves:
             x, v, frc, m = f["x"], f["v"], f["f"], f["m"]

@@ -87,50 +87,78 @@ def difference(dim: int):
 
 
 @functools.cache
+def plain_separation(dim: int):
+    """:func:`separation` without the minimum image: ``xd[i] - xs[j]`` (m) as stored, for the rows a
+    neighbour list marks plain (:attr:`pnd.solver.neighbours.NeighbourList.plain`)."""
+    diff = difference(dim)
+
+    @numba.njit(inline="always")
+    def sep(xd, xs, i, j, L, per):
+        return diff(xd, xs, i, j)
+
+    return sep
+
+
+@functools.cache
+def _gather_row(pair, dim: int, plain: bool):
+    """``row(i, ...)``: every entry of row ``i`` within the cutoff, given to ``pair``; ``plain``
+    leaves the minimum image out (the row's stored differences are minimum images)."""
+    sep = plain_separation(dim) if plain else separation(dim)
+
+    @numba.njit(inline="always")
+    def row(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc):
+        for e in range(offsets[i], offsets[i + 1]):
+            j = indices[e]
+            d = sep(xd, xs, i, j, L, per)
+            r2 = 0.0
+            for k in range(dim):
+                r2 += d[k] * d[k]
+            if r2 < rc2:
+                pair(i, j, e, d, np.sqrt(r2), src, dst, ef, p, acc)
+
+    return row
+
+
+@functools.cache
 def csr_loop(pair, dim: int, parallel: bool, include_self: bool):
-    """Loop ``pair`` over a CSR list: ``loop(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)``.
+    """Loop ``pair`` over a CSR list: ``loop(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc)``.
 
     Pairs farther apart than ``sqrt(rc2)`` (m) are skipped (bonds pass ``inf``).
     With ``include_self`` the pair ``(i, i)`` at ``r = 0`` is visited first.
+    ``plain`` (uint8 per row): 1 where the row's stored differences are minimum images, so the
+    row runs without the minimum image (a third of the SPH pair's distance cost); 0 elsewhere.
     """
     sep = separation(dim)
+    row_img = _gather_row(pair, dim, False)
+    row_raw = _gather_row(pair, dim, True)
 
     @numba.njit(parallel=True, nogil=True, fastmath=FLAGS)
-    def loop(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc):
+    def loop(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc):
         n = offsets.shape[0] - 1
         for i in numba.prange(n):
             if include_self:
                 pair(i, i, -1, sep(xd, xd, i, i, L, per), 0.0, src, dst, ef, p, acc)
-            for e in range(offsets[i], offsets[i + 1]):
-                j = indices[e]
-                d = sep(xd, xs, i, j, L, per)
-                r2 = 0.0
-                for k in range(dim):
-                    r2 += d[k] * d[k]
-                if r2 < rc2:
-                    pair(i, j, e, d, np.sqrt(r2), src, dst, ef, p, acc)
+            if plain[i]:
+                row_raw(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
+            else:
+                row_img(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
 
     if parallel:
         return loop
 
     @numba.njit(nogil=True)
-    def serial(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc):
+    def serial(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc):
         n = numba.get_num_threads()
         numba.set_num_threads(1)
-        loop(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
+        loop(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc)
         numba.set_num_threads(n)
 
     return serial
 
 
 @functools.cache
-def _half_row(pair_newton, dim: int, half_list: bool):
-    """``row(i, ...)``: the pairs ``(i, j > i)`` of row ``i`` within the cutoff, each given to ``pair_newton``.
-
-    ``half_list``: the list holds only ``j > i`` (:func:`pnd.solver.neighbours.build_csr` with
-    ``half``), so the test is left out; a full list is walked and half of it skipped.
-    """
-    sep = separation(dim)
+def _half_row_sep(pair_newton, dim: int, half_list: bool, plain: bool):
+    sep = plain_separation(dim) if plain else separation(dim)
 
     @numba.njit(inline="always")
     def row(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc):
@@ -148,9 +176,30 @@ def _half_row(pair_newton, dim: int, half_list: bool):
 
 
 @functools.cache
+def _half_row(pair_newton, dim: int, half_list: bool):
+    """``row(i, ...)``: the pairs ``(i, j > i)`` of row ``i`` within the cutoff, each given to ``pair_newton``.
+
+    ``half_list``: the list holds only ``j > i`` (:func:`pnd.solver.neighbours.build_csr` with
+    ``half``), so the test is left out; a full list is walked and half of it skipped.  Rows marked
+    in ``plain`` run without the minimum image (see :func:`csr_loop`).
+    """
+    img = _half_row_sep(pair_newton, dim, half_list, False)
+    raw = _half_row_sep(pair_newton, dim, half_list, True)
+
+    @numba.njit(inline="always")
+    def row(i, xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc):
+        if plain[i]:
+            raw(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
+        else:
+            img(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
+
+    return row
+
+
+@functools.cache
 def newton_loop(pair, pair_newton, dim: int, include_self: bool, half_list: bool = False):
     """Loop over each pair of a same-set CSR list once (``j > i``), calling ``pair_newton`` that
-    writes both ends: ``loop(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)``.
+    writes both ends: ``loop(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc)``.
 
     Half the pair evaluations of :func:`csr_loop`'s gather (Newton's third law, as LAMMPS'
     half lists), at the price of scattered writes, so it always runs on one thread.  With
@@ -168,20 +217,20 @@ def newton_loop(pair, pair_newton, dim: int, include_self: bool, half_list: bool
     row = _half_row(pair_newton, dim, half_list)
 
     @numba.njit(parallel=True, nogil=True, fastmath=FLAGS)
-    def half(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc):
+    def half(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc):
         n = offsets.shape[0] - 1
         # prange with one thread: numba's parfor lowering keeps the hot loop free of
         # reference counting (see the module docstring); the wrapper pins one thread
         for i in numba.prange(n):
-            row(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
+            row(i, xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc)
 
     @numba.njit(nogil=True)
-    def serial(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc):
+    def serial(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc):
         n = numba.get_num_threads()
         numba.set_num_threads(1)
         if include_self:
             selfs(xd, L, per, offsets.shape[0] - 1, src, dst, ef, p, acc)
-        half(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
+        half(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc)
         numba.set_num_threads(n)
 
     return serial
@@ -208,15 +257,100 @@ def _views(n_acc: int):
 
 
 @functools.cache
-def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc: int, half_list: bool = False):
-    """The threaded :func:`newton_loop`: ``loop(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc, bufs)``.
+def _reducer(n_acc: int):
+    """``red(acc, bufs, starts)``: :func:`reduce_copies` of ``n_acc`` accumulators in one threaded region."""
+    if n_acc == 1:
+        @numba.njit(parallel=True, nogil=True)
+        def red(acc, bufs, starts):
+            P = numba.get_num_threads()
+            for t in numba.prange(P):
+                _reduce_rows(acc[0], bufs[0], starts, t, P)
+    elif n_acc == 2:
+        @numba.njit(parallel=True, nogil=True)
+        def red(acc, bufs, starts):
+            P = numba.get_num_threads()
+            for t in numba.prange(P):
+                _reduce_rows(acc[0], bufs[0], starts, t, P)
+                _reduce_rows(acc[1], bufs[1], starts, t, P)
+    elif n_acc == 3:
+        @numba.njit(parallel=True, nogil=True)
+        def red(acc, bufs, starts):
+            P = numba.get_num_threads()
+            for t in numba.prange(P):
+                _reduce_rows(acc[0], bufs[0], starts, t, P)
+                _reduce_rows(acc[1], bufs[1], starts, t, P)
+                _reduce_rows(acc[2], bufs[2], starts, t, P)
+    else:
+        raise ValueError(f"newton_loop_parallel: {n_acc} accumulators (at most 3)")
+    return red
 
-    Thread ``t`` takes block ``t`` of the destinations and adds both ends of its pairs into its own
-    memory: thread 0 into ``acc`` itself, thread ``t > 0`` into copy ``t - 1`` of ``bufs`` (one
-    zeroed copy of every accumulator per further thread, shape ``(T - 1,) + acc.shape``), so no
-    two threads write the same memory.  The caller then adds the copies into ``acc`` (and zeroes
-    them) with :func:`reduce_copies`.  Equal to the serial loop up to the order of additions.
-    (Until 2026-12-15 every thread had a copy: one more copy to zero and to sum per pass.)
+
+@numba.njit(inline="always", nogil=True)
+def _reduce_rows(acc, copies, starts, part, parts):
+    """Part ``part`` of ``parts`` of :func:`reduce_copies` (a contiguous range of the nodes it sums)."""
+    T = copies.shape[0]
+    n = acc.shape[0]
+    if T == 0 or n == 0:
+        return
+    w = acc.size // n
+    first = starts[1]
+    chunk = (n - first + parts - 1) // parts
+    q0 = min(n, first + part * chunk) * w
+    q1 = min(n, first + (part + 1) * chunk) * w
+    flat = acc.reshape(acc.size)
+    cp = copies.reshape((T, acc.size))
+    if T == 1:  # two threads: a plain loop the compiler vectorises
+        c0 = cp[0]
+        for q in range(q0, q1):
+            flat[q] += c0[q]
+            c0[q] = 0.0
+        return
+    for q in range(q0, q1):
+        s = 0.0
+        for t in range(T):
+            if q >= starts[t + 1] * w:
+                s += cp[t, q]
+                cp[t, q] = 0.0
+        flat[q] += s
+
+
+@numba.njit(parallel=True, nogil=True)
+def reduce_copies(acc, copies, starts):
+    """``acc += copies.sum(axis=0)`` and ``copies[...] = 0``, copy ``t`` only from node ``starts[t + 1]``
+    on (it holds nothing before); ``acc`` C-contiguous ``(n, ...)``, ``copies`` ``(T - 1,) + acc.shape``."""
+    P = numba.get_num_threads()
+    for t in numba.prange(P):
+        _reduce_rows(acc, copies, starts, t, P)
+
+
+@numba.njit(nogil=True)
+def block_starts(offsets, T):
+    """The first row of each of ``T`` blocks holding about equally many entries, and ``n`` (int64, T + 1)."""
+    n = offsets.shape[0] - 1
+    base = offsets[0]
+    nnz = offsets[n] - base
+    starts = np.empty(T + 1, dtype=np.int64)
+    for t in range(T + 1):
+        starts[t] = min(n, np.searchsorted(offsets, base + (nnz * t) // T))
+    starts[0] = 0
+    starts[T] = n
+    return starts
+
+
+@functools.cache
+def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc: int, half_list: bool = False):
+    """The threaded :func:`newton_loop`: ``loop(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc, bufs)``.
+
+    Thread ``t`` takes block ``t`` of the destinations (blocks of about equally many list entries,
+    :func:`block_starts`; a half list's first rows are the longest, as they hold the pairs across
+    the periodic faces) and adds both ends of its pairs into its own memory: thread 0 into ``acc``
+    itself, thread ``t > 0`` into copy ``t - 1`` of ``bufs`` (one zeroed copy of every accumulator
+    per further thread, shape ``(T - 1,) + acc.shape``), so no two threads write the same memory.
+    The loop then adds the copies into ``acc`` and zeroes them (:func:`reduce_copies`); as every
+    pair has ``j > i``, copy ``t`` holds nothing below its block's first row and is summed from
+    there on.  Equal to the serial loop up to the order of additions.
+    (Until 2026-12-15 every thread had a copy, blocks held equally many rows and the copies were
+    summed over all nodes by separate calls: 2 threads gave 1.68x one on the SPH box's pass.)
 
     Tried on 2026-12-15 and left out: rows whose pairs stay inside the thread's block adding into
     ``acc`` directly, and only the rows that write past it (block ends, periodic faces) into the
@@ -226,37 +360,31 @@ def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc:
     sep = separation(dim)
     views = _views(n_acc)
     row = _half_row(pair_newton, dim, half_list)
+    red = _reducer(n_acc)
 
     @numba.njit(parallel=True, nogil=True, fastmath=FLAGS)
-    def loop(xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc, bufs):
+    def blocks(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc, bufs, starts):
         n = offsets.shape[0] - 1
         if include_self:
             for i in numba.prange(n):
                 pair(i, i, -1, sep(xd, xd, i, i, L, per), 0.0, src, dst, ef, p, acc)
-        T = bufs[0].shape[0] + 1
-        chunk = (n + T - 1) // T
+        T = starts.shape[0] - 1
         for t in numba.prange(T):
             if t == 0:
-                for i in range(min(n, chunk)):
-                    row(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
+                for i in range(starts[0], starts[1]):
+                    row(i, xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc)
             else:
                 acc_t = views(bufs, t - 1)
-                for i in range(t * chunk, min(n, (t + 1) * chunk)):
-                    row(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc_t)
+                for i in range(starts[t], starts[t + 1]):
+                    row(i, xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc_t)
+
+    @numba.njit(nogil=True)
+    def loop(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc, bufs):
+        starts = block_starts(offsets, bufs[0].shape[0] + 1)
+        blocks(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc, bufs, starts)
+        red(acc, bufs, starts)
 
     return loop
-
-
-@numba.njit(parallel=True, nogil=True)
-def reduce_copies(flat, copies):
-    """``flat += copies.sum(axis=0)`` and ``copies[...] = 0`` (``flat`` 1D, ``copies`` ``(T, flat.size)``)."""
-    T = copies.shape[0]
-    for q in numba.prange(flat.shape[0]):
-        s = 0.0
-        for t in range(T):
-            s += copies[t, q]
-            copies[t, q] = 0.0
-        flat[q] += s
 
 
 @functools.cache

@@ -35,7 +35,7 @@ import math
 import numba
 import numpy as np
 
-from pnd.solver.geometry import min_image, wrap
+from pnd.solver.geometry import wrap
 
 __all__ = ["build_csr", "NeighbourList"]
 
@@ -358,24 +358,71 @@ SLAB_MAX = 1 << 24
 
 
 @numba.njit(inline="always", cache=False)
-def _disp2(x, x0, i, length, periodic):
-    """Squared minimum-image displacement of particle ``i`` since ``x0`` (m^2)."""
-    s = 0.0
-    for d in range(x.shape[1]):
-        dd = min_image(x[i, d] - x0[i, d], length[d], periodic[d])
-        s += dd * dd
-    return s
+def _block_max_disp2(x, x0, lo, hi):
+    """Max over particles ``lo <= i < hi`` of the squared displacement ``x - x0`` (m^2), in stored
+    coordinates: a particle moved by a whole box length by hand has moved (the pair loops'
+    :attr:`NeighbourList.plain` rows rely on it).  Eight running maxima, one per ``i % 8``, so
+    successive particles do not wait for each other's comparison (a max is exact in any order):
+    1.6x faster than one running maximum on 15k particles."""
+    m = np.zeros(8)
+    if x.shape[1] == 3:  # written out: a loop over the axes made it 1.7x slower
+        for i in range(lo, hi):
+            d0 = x[i, 0] - x0[i, 0]
+            d1 = x[i, 1] - x0[i, 1]
+            d2 = x[i, 2] - x0[i, 2]
+            m[i & 7] = max(m[i & 7], d0 * d0 + d1 * d1 + d2 * d2)
+    elif x.shape[1] == 2:
+        for i in range(lo, hi):
+            d0 = x[i, 0] - x0[i, 0]
+            d1 = x[i, 1] - x0[i, 1]
+            m[i & 7] = max(m[i & 7], d0 * d0 + d1 * d1)
+    else:
+        for i in range(lo, hi):
+            d0 = x[i, 0] - x0[i, 0]
+            m[i & 7] = max(m[i & 7], d0 * d0)
+    return m.max()
+
+
+@numba.njit(cache=False)
+def _plain_rows(offsets, indices, x_dst, x_src, length, periodic, margin):
+    """1 for each row whose entries all have ``|x_dst[i] - x_src[j]| < L/2 - margin`` (stored
+    coordinates) along every periodic axis, else 0.  With ``margin`` the skin, such a row's plain
+    differences stay minimum images until the next rebuild (each end moves at most ``skin / 2``):
+    a pair loop may leave the minimum image out there and get the same numbers bit for bit."""
+    n = offsets.shape[0] - 1
+    dim = x_dst.shape[1]
+    out = np.ones(n, dtype=np.uint8)
+    lim = np.empty(dim)
+    for c in range(dim):
+        lim[c] = 0.5 * length[c] - margin if periodic[c] else np.inf
+    for i in range(n):
+        ok = True
+        for e in range(offsets[i], offsets[i + 1]):
+            j = indices[e]
+            for c in range(dim):
+                ok &= abs(x_dst[i, c] - x_src[j, c]) < lim[c]
+        out[i] = ok
+    return out
+
+
+def plain_rows(offsets, indices, x_dst, x_src, length, periodic, margin):
+    """:func:`_plain_rows` (uint8 per row), all ones at once where no axis is periodic."""
+    periodic = np.asarray(periodic, dtype=np.uint8).reshape(-1)
+    if not periodic.any() or indices.size == 0:
+        return np.ones(offsets.shape[0] - 1, dtype=np.uint8)
+    return _plain_rows(offsets, indices, x_dst, x_src, np.asarray(length, dtype=np.float64).reshape(-1),
+                       periodic, float(margin))
+
+
+#: widening of the plain-row margin over the skin: room for the rounding of the skin check
+_PLAIN_SLACK = 1.01
 
 
 @numba.njit(cache=False)
 def _max_disp2(x, x0, length, periodic):
-    """Max over particles of the squared minimum-image displacement ``x - x0`` (m^2)."""
-    best = 0.0
-    for i in range(x.shape[0]):
-        s = _disp2(x, x0, i, length, periodic)
-        if s > best:
-            best = s
-    return best
+    """Max over particles of the squared displacement ``x - x0`` (m^2, see :func:`_block_max_disp2`;
+    ``length`` and ``periodic`` are unused, kept for one signature with the callers)."""
+    return _block_max_disp2(x, x0, 0, x.shape[0])
 
 
 @numba.njit(parallel=True, cache=False)
@@ -386,12 +433,7 @@ def _max_disp2_parallel(x, x0, length, periodic):
     chunk = (n + T - 1) // T
     best = np.zeros(T)
     for t in numba.prange(T):
-        b = 0.0
-        for i in range(t * chunk, min(n, (t + 1) * chunk)):
-            s = _disp2(x, x0, i, length, periodic)
-            if s > b:
-                b = s
-        best[t] = b
+        best[t] = _block_max_disp2(x, x0, t * chunk, min(n, (t + 1) * chunk))
     return best.max()
 
 
@@ -562,10 +604,16 @@ class NeighbourList:
     """A reusable Verlet list with skin.
 
     The list is built with radius ``rcut + skin`` (m) and rebuilt only when some
-    particle of either set has moved more than ``skin / 2`` (m, minimum-image
-    displacement) since the last build, or when the set sizes or the box
-    changed.  Between builds it therefore still holds every pair closer than
-    ``rcut``; pair loops must test the actual distance against ``rcut``.
+    particle of either set has moved more than ``skin / 2`` (m, in stored
+    coordinates: moving a particle by a box length by hand is a move) since the
+    last build, or when the set sizes or the box changed.  Between builds it
+    therefore still holds every pair closer than ``rcut``; pair loops must test
+    the actual distance against ``rcut``.
+
+    ``plain`` (uint8 per row, :func:`plain_rows`) marks the rows whose stored
+    coordinate differences are minimum images until the next build, so the
+    pair loops leave the minimum image out there (same numbers; 14 % off the
+    SPH box's force pass, where 81 % of the half list's rows are plain).
 
     With ``half`` (one set with itself) each pair is listed once, in the row
     of its lower index (:func:`build_csr`); the scheduler asks for it when
@@ -576,7 +624,7 @@ class NeighbourList:
 
     Attributes: ``rcut``, ``skin`` (m), ``same``, ``half``, ``parallel``,
     ``offsets``, ``indices`` (CSR as from :func:`build_csr`, ``None`` before
-    the first build) and ``n_builds``.
+    the first build), ``plain`` and ``n_builds``.
     """
 
     def __init__(self, rcut, skin, same, parallel=False, half=False):
@@ -595,6 +643,7 @@ class NeighbourList:
         self.parallel = bool(parallel)
         self.offsets = None
         self.indices = None
+        self.plain = None
         self.n_builds = 0
         self._cap = None
         self._x_dst0 = None
@@ -627,7 +676,7 @@ class NeighbourList:
     def stale(self, x_dst, x_src, length, periodic) -> bool:
         """The per-tick check of a scheduler whose box and set sizes are fixed.
 
-        True if never built or a particle moved more than ``skin/2`` (m).
+        True if never built or a particle moved more than ``skin/2`` (m, stored coordinates).
         Skips the argument normalisation of :meth:`needs_rebuild` (a few
         microseconds per call, which dominate small scenes).
         """
@@ -658,6 +707,8 @@ class NeighbourList:
         self._x_dst0 = _as_positions(x_dst, dim, "x_dst").copy()
         self._x_src0 = (self._x_dst0 if x_src is x_dst
                         else _as_positions(x_src, dim, "x_src").copy())
+        self.plain = plain_rows(self.offsets, self.indices, self._x_dst0, self._x_src0, length, periodic,
+                                _PLAIN_SLACK * self.skin)
         self._length0 = length.copy()
         self._periodic0 = np.asarray(periodic, dtype=np.uint8).reshape(-1).copy()
         self.n_builds += 1
@@ -734,6 +785,7 @@ class TransposedList:
         self.half = False
         self.offsets = None
         self.indices = None
+        self.plain = None
         self.n_builds = 0
         self._seen = -1
 
@@ -751,6 +803,9 @@ class TransposedList:
             fw.update(x_src, x_dst, lo, length, periodic, force=True)
         # the forward list's sources are this list's destinations
         self.offsets, self.indices = _transpose_csr(fw.offsets, fw.indices, np.asarray(x_dst).shape[0])
+        # the forward build's positions: what the forward list's skin check measures moves from
+        self.plain = plain_rows(self.offsets, self.indices, fw._x_src0, fw._x_dst0, fw._length0, fw._periodic0,
+                                _PLAIN_SLACK * self.skin)
         self._seen = fw.n_builds
         self.n_builds += 1
         return True

@@ -250,12 +250,17 @@ def test_neighbour_list_skin(same):
         assert nl.n_builds == 3
         y_last = y4
 
-    # displacement is measured by minimum image: wrapping a particle is not a move
+    # displacement is measured in stored coordinates: wrapping a particle by hand is a move (the
+    # pair loops' plain rows take stored differences as minimum images until the next build)
     x5 = x3.copy()
     x5[:50, 0] += length[0]
     x5[50:90, 1] -= 2 * length[1]
     y5 = x5 if same else y_last
-    assert not nl.needs_rebuild(x5, y5, length, per)
+    assert nl.needs_rebuild(x5, y5, length, per)
+    assert nl.update(x5, y5, lo, length, per) is True
+    o, i = brute_csr(x5, y5, length, per, rcut + skin, same)
+    np.testing.assert_array_equal(nl.offsets, o)
+    np.testing.assert_array_equal(nl.indices, i)
 
 
 def test_neighbour_list_parallel_matches_serial():
@@ -280,17 +285,16 @@ def test_half_list_needs_one_set():
 
 
 def test_threaded_displacement_check_equals_serial():
-    """The skin check's largest minimum-image displacement, on every thread and on one (a max: exact)."""
+    """The skin check's largest displacement (stored coordinates), on every thread and on one (a max: exact)."""
     from pnd.solver.neighbours import _max_disp2, _max_disp2_parallel
 
     rng = np.random.default_rng(5)
     L, per = np.array([1.0, 2.0, 0.5]), np.array([1, 0, 1], np.uint8)
     x0 = rng.uniform(0, 1, (10_001, 3)) * L
     x = x0 + rng.normal(0, 0.01, x0.shape)
-    x[::7, 0] += L[0]  # a wrapped coordinate is no displacement on a periodic axis
-    d = x - x0
-    d[:, 0] -= L[0] * np.round(d[:, 0] / L[0])
-    d[:, 2] -= L[2] * np.round(d[:, 2] / L[2])
-    ref = float(np.max((d ** 2).sum(1)))
+    ref = float(np.max(((x - x0) ** 2).sum(1)))
     assert _max_disp2(x, x0, L, per) == pytest.approx(ref, rel=1e-12)
+    assert _max_disp2_parallel(x, x0, L, per) == _max_disp2(x, x0, L, per)
+    x[::7, 0] += L[0]  # wrapped by hand: a move of a box length (the list must be rebuilt)
+    assert _max_disp2(x, x0, L, per) >= L[0] ** 2 * (1 - 1e-3)
     assert _max_disp2_parallel(x, x0, L, per) == _max_disp2(x, x0, L, per)

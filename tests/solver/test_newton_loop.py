@@ -93,3 +93,67 @@ def test_newton_bonds_equal_gather(parallel):
     assert np.all(np.diff(e) < 1e-6 * e[0])  # dissipation only (to the integrator's round-off)
     assert e[-1] < 0.999 * e[0]
     np.testing.assert_allclose((lh["m"][:, None] * lh["v"]).sum(0), p0, atol=1e-15)
+
+
+def test_block_starts_balance_the_entries():
+    """Blocks of rows with about equally many entries: each block within one row of nnz / T."""
+    from pnd.solver.loops import block_starts
+
+    rng = np.random.default_rng(8)
+    counts = rng.integers(0, 40, 1001)
+    counts[:50] = 200  # long first rows, as a half list's across the periodic faces
+    offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+    for T in (1, 2, 3, 4, 7):
+        s = block_starts(offsets, T)
+        assert s[0] == 0 and s[-1] == counts.size and np.all(np.diff(s) >= 0)
+        per_block = offsets[s[1:]] - offsets[s[:-1]]
+        assert per_block.sum() == offsets[-1]
+        assert np.all(np.abs(per_block - offsets[-1] / T) <= counts.max())
+    assert np.array_equal(block_starts(np.zeros(1, np.int64), 2), [0, 0, 0])  # no rows
+
+
+def test_reduce_copies_sums_from_each_block():
+    """The copies' sum into the accumulator, copy t from its block's first node on, copies left zero."""
+    from pnd.solver.loops import reduce_copies
+
+    rng = np.random.default_rng(9)
+    n = 1000
+    for T in (2, 3, 5):
+        starts = np.array([0] + sorted(rng.integers(0, n, T - 1)) + [n], np.int64)
+        for shape in ((n,), (n, 3)):
+            acc = rng.normal(size=shape)
+            copies = np.zeros((T - 1,) + shape)
+            for t in range(T - 1):
+                copies[t, starts[t + 1]:] = rng.normal(size=(n - starts[t + 1],) + shape[1:])
+            want = acc + copies.sum(axis=0)
+            reduce_copies(acc, copies, starts)
+            np.testing.assert_allclose(acc, want, rtol=1e-15, atol=1e-15)
+            assert not copies.any()
+
+
+def test_threaded_newton_on_more_threads():
+    """3 and 4 threads (numba's pool made larger than the machine in a fresh process): the threaded
+    half-list pass still gives the gather's answer (more copies, more blocks)."""
+    import os
+    import subprocess
+    import sys
+    import textwrap
+
+    code = textwrap.dedent(f"""
+        import sys, numba, numpy as np
+        sys.path.insert(0, {os.path.dirname(__file__)!r})
+        from test_newton_loop import _box
+        for T in (3, 4):
+            numba.set_num_threads(T)
+            half, fh = _box(3, "continuity", "morris", parallel=True)
+            full, ff = _box(3, "continuity", "morris", parallel=True, gather=True)
+            assert any(ce.calls is not ce.calls_1 for ce in half.edges)  # the threaded pass is bound
+            for name in ("f", "drho"):
+                np.testing.assert_allclose(fh[name], ff[name], rtol=1e-11, atol=1e-12 * np.abs(ff[name]).max())
+            half.run(10); full.run(10)
+            np.testing.assert_allclose(fh["v"], ff["v"], rtol=1e-8, atol=1e-12)
+        print("ok")
+    """)
+    env = dict(os.environ, NUMBA_NUM_THREADS="4")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0 and out.stdout.strip().endswith("ok"), out.stderr[-3000:]
