@@ -387,6 +387,13 @@ def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc:
     return loop
 
 
+@numba.njit(parallel=True, nogil=True)
+def zero_threaded(flat, value):
+    """``flat[:] = value`` on every thread (``flat`` 1D): the scheduler's zeroing of large accumulators."""
+    for q in numba.prange(flat.shape[0]):
+        flat[q] = value
+
+
 @functools.cache
 def node_loop(node, parallel: bool):
     """Loop ``node`` over a subset: ``loop(idx, L, per, dst, ef, p, acc)``."""

@@ -47,8 +47,8 @@ def profile(sim, n_ticks: int = 100) -> dict:
             if nl.stale(xd, xs, L, per):
                 nl.update(xd, xs, lo, L, per, force=True)
         t2 = clock()
-        for a in sim._zero:
-            a.fill(0.0)
+        for z in (sim._zero_calls_1 if one else sim._zero_calls):
+            z(0.0)
         t3 = clock()
         parts["updates"] += t1 - t0
         parts["neighbours"] += t2 - t1

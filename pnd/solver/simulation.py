@@ -23,6 +23,7 @@ built (and again by :meth:`Simulation.refresh` after a user edits the state).
 """
 from __future__ import annotations
 
+import functools
 import math
 
 import numba
@@ -30,6 +31,7 @@ import numpy as np
 
 from pnd.errors import PlanError
 from pnd.solver.compiled import CompiledEdge
+from pnd.solver.loops import zero_threaded
 from pnd.solver.hooks import Hook
 from pnd.solver.ordering import order_edges
 from pnd.solver.plan import Plan, PlanStep
@@ -239,6 +241,12 @@ class Simulation:
         for (nsname, f) in zero:
             steps.append(PlanStep("zero", "physics", nsname, f"{f} = 0", (f,)))
         self._zero = list(zero.values())
+        # accumulators of the sets that run threaded are zeroed on every thread (numpy's fill is one
+        # thread: 24 us of a 900 us tick of the 15k SPH box at 2 threads), the others by numpy
+        self._zero_calls_1 = [a.fill for a in self._zero]
+        self._zero_calls = [functools.partial(zero_threaded, a.reshape(-1))
+                            if (self._parallel(a.shape[0]) and a.flags.c_contiguous) else a.fill
+                            for a in self._zero]
         for ce in self.edges:
             law = ce.es.law
             fields = tuple(dict.fromkeys(tuple(law.src_reads) + tuple(law.dst_reads) + tuple(law.writes) + tuple(law.sets)))
@@ -300,9 +308,10 @@ class Simulation:
         self.hooks.remove(hook)
 
     def _forces(self):
-        for a in self._zero:
-            a.fill(0.0)
-        for c in (self._edge_calls_1 if self.one_thread() else self._edge_calls):
+        one = self.one_thread()
+        for z in (self._zero_calls_1 if one else self._zero_calls):
+            z(0.0)
+        for c in (self._edge_calls_1 if one else self._edge_calls):
             c()
 
     def refresh(self) -> None:
@@ -346,14 +355,15 @@ class Simulation:
         else:
             s1, s2 = self._stages[n_sub][one]
         calls = self._edge_calls_1 if one else self._edge_calls
+        zero = self._zero_calls_1 if one else self._zero_calls
         for _ in range(n_sub):
             for c in s1:
                 c()
             for nl, xd, xs, lo, L, per in self._nl_args:
                 if nl.stale(xd, xs, L, per):
                     nl.update(xd, xs, lo, L, per, force=True)
-            for a in self._zero:
-                a.fill(0.0)
+            for z in zero:
+                z(0.0)
             for c in calls:
                 c()
             for c in s2:
