@@ -10,9 +10,12 @@ def profile(sim, n_ticks: int = 100) -> dict:
     """Run ``n_ticks`` ticks of ``sim`` timing each part; return seconds per tick by part.
 
     Keys: ``network``, ``updates`` (both stages), ``neighbours``, ``zero``, one
-    key per edge set (``edge <key>``), ``hooks``, ``total`` (the same ticks
-    run by ``sim.step`` without timers) and ``python`` (``total`` minus the
-    sum of the parts: interpreter and dispatch overhead of the tick).
+    key per edge set (``edge <key>``), ``hooks``, ``total`` (the wall time of
+    the same ticks, timers included: about 0.1 us per part) and ``python``
+    (``total`` minus the sum of the parts: interpreter and dispatch overhead
+    between the parts).  (Until 2026-12-15 ``total`` came from the next
+    ``n_ticks`` ticks run by ``sim.step``: in a moving scene those rebuild
+    their lists at other ticks, which made ``python`` meaningless there.)
     """
     clock = time.perf_counter
     parts: dict[str, float] = {"network": 0.0, "updates": 0.0, "neighbours": 0.0, "zero": 0.0, "hooks": 0.0}
@@ -22,6 +25,7 @@ def profile(sim, n_ticks: int = 100) -> dict:
     k_neuron = sim.clocks.get("neuron")
     one = sim.one_thread()
     stage1, stage2 = (sim._stage1_1, sim._stage2_1) if one else (sim._stage1, sim._stage2)
+    start = clock()
     for _ in range(n_ticks):
         t = sim.tick
         t0 = clock()
@@ -68,10 +72,9 @@ def profile(sim, n_ticks: int = 100) -> dict:
             if h.at == "post_tick" and t % h.every == 0:
                 h.fn(sim)
         parts["hooks"] += clock() - t0
+    total = clock() - start
     out = {k: v / n_ticks for k, v in parts.items()}
-    t0 = clock()
-    sim.run(n_ticks)
-    out["total"] = (clock() - t0) / n_ticks
+    out["total"] = total / n_ticks
     out["python"] = max(0.0, out["total"] - sum(v for k, v in out.items() if k != "total"))
     return out
 
@@ -81,9 +84,11 @@ def memory_bytes(sim) -> int:
     total = 0
     for ns in sim.graph.nodes.values():
         total += sum(a.nbytes for a in ns.fields.values())
+    seen = set()  # a list of one set with itself keeps one copy of the build positions for both ends
     for nl in sim.nlists.values():
-        for a in (nl.offsets, nl.indices, getattr(nl, "_x_dst0", None), getattr(nl, "_x_src0", None)):
-            if isinstance(a, np.ndarray):
+        for a in (nl.offsets, nl.indices, nl.plain, getattr(nl, "_x_dst0", None), getattr(nl, "_x_src0", None)):
+            if isinstance(a, np.ndarray) and id(a) not in seen:
+                seen.add(id(a))
                 total += a.nbytes
     for ce in sim.edges:
         for dr in ce.directions:
