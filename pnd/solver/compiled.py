@@ -69,6 +69,7 @@ class CompiledEdge:
         self.dim = graph.dim
         self.L = graph.box.length.copy()
         self.per = graph.box.periodic_mask
+        self.periodic = bool(np.any(self.per))  # without a periodic axis every row is plain: one row variant
         self.p = tuple(float(v) for v in law.params())
         self.directions: list[Direction] = []
         s, d = es.src.set, es.dst.set
@@ -156,9 +157,10 @@ class CompiledEdge:
         if newton and parallel:
             return self._bind_newton_parallel(dr, tuple(d.fields[f] for f in acc_names))
         if newton:
-            loop = newton_loop(_plain(law.pair), _plain(law.pair_newton), self.dim, bool(law.include_self), half)
+            loop = newton_loop(_plain(law.pair), _plain(law.pair_newton), self.dim, bool(law.include_self), half,
+                               self.periodic)
         else:
-            loop = csr_loop(_plain(fn), self.dim, parallel, bool(law.include_self and s is d))
+            loop = csr_loop(_plain(fn), self.dim, parallel, bool(law.include_self and s is d), self.periodic)
         xs, xd = s.fields["x"], d.fields["x"]
         src = tuple(s.fields[f] for f in law.src_reads)
         dst = tuple(d.fields[f] for f in law.dst_reads)
@@ -182,7 +184,7 @@ class CompiledEdge:
         s = dr.src
         T = max(1, numba.get_num_threads())
         loop = newton_loop_parallel(_plain(law.pair), _plain(law.pair_newton), self.dim, bool(law.include_self), len(acc),
-                                    dr.half)
+                                    dr.half, self.periodic)
         # one private copy of every accumulator per further thread (the first writes acc): a pair writes both ends
         bufs = tuple(np.zeros((T - 1,) + a.shape, dtype=a.dtype) for a in acc)
         assert all(a.flags.c_contiguous for a in acc)  # fields are allocated contiguous: the sum reshapes them

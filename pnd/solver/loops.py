@@ -119,18 +119,36 @@ def _gather_row(pair, dim: int, plain: bool):
     return row
 
 
+def _select(img, raw, periodic: bool):
+    """``row(i, ..., plain, ...)``: ``raw`` for a row marked in ``plain``, ``img`` otherwise; without a
+    periodic axis every row is plain and only ``raw`` is compiled (the second copy of the row costs
+    compile time: the laptop tube's first build 23 → 31 s with both)."""
+    if not periodic:
+        @numba.njit(inline="always")
+        def row(i, xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc):
+            raw(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
+    else:
+        @numba.njit(inline="always")
+        def row(i, xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc):
+            if plain[i]:
+                raw(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
+            else:
+                img(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
+    return row
+
+
 @functools.cache
-def csr_loop(pair, dim: int, parallel: bool, include_self: bool):
+def csr_loop(pair, dim: int, parallel: bool, include_self: bool, periodic: bool = True):
     """Loop ``pair`` over a CSR list: ``loop(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc)``.
 
     Pairs farther apart than ``sqrt(rc2)`` (m) are skipped (bonds pass ``inf``).
     With ``include_self`` the pair ``(i, i)`` at ``r = 0`` is visited first.
     ``plain`` (uint8 per row): 1 where the row's stored differences are minimum images, so the
     row runs without the minimum image (a third of the SPH pair's distance cost); 0 elsewhere.
+    ``periodic``: the box has a periodic axis (without one, every row must be marked plain).
     """
     sep = separation(dim)
-    row_img = _gather_row(pair, dim, False)
-    row_raw = _gather_row(pair, dim, True)
+    row = _select(_gather_row(pair, dim, False), _gather_row(pair, dim, True), periodic)
 
     @numba.njit(parallel=True, nogil=True, fastmath=FLAGS)
     def loop(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc):
@@ -138,10 +156,7 @@ def csr_loop(pair, dim: int, parallel: bool, include_self: bool):
         for i in numba.prange(n):
             if include_self:
                 pair(i, i, -1, sep(xd, xd, i, i, L, per), 0.0, src, dst, ef, p, acc)
-            if plain[i]:
-                row_raw(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
-            else:
-                row_img(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
+            row(i, xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc)
 
     if parallel:
         return loop
@@ -176,28 +191,19 @@ def _half_row_sep(pair_newton, dim: int, half_list: bool, plain: bool):
 
 
 @functools.cache
-def _half_row(pair_newton, dim: int, half_list: bool):
+def _half_row(pair_newton, dim: int, half_list: bool, periodic: bool = True):
     """``row(i, ...)``: the pairs ``(i, j > i)`` of row ``i`` within the cutoff, each given to ``pair_newton``.
 
     ``half_list``: the list holds only ``j > i`` (:func:`pnd.solver.neighbours.build_csr` with
     ``half``), so the test is left out; a full list is walked and half of it skipped.  Rows marked
-    in ``plain`` run without the minimum image (see :func:`csr_loop`).
+    in ``plain`` run without the minimum image (see :func:`csr_loop`, also for ``periodic``).
     """
-    img = _half_row_sep(pair_newton, dim, half_list, False)
-    raw = _half_row_sep(pair_newton, dim, half_list, True)
-
-    @numba.njit(inline="always")
-    def row(i, xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc):
-        if plain[i]:
-            raw(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
-        else:
-            img(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
-
-    return row
+    return _select(_half_row_sep(pair_newton, dim, half_list, False),
+                   _half_row_sep(pair_newton, dim, half_list, True), periodic)
 
 
 @functools.cache
-def newton_loop(pair, pair_newton, dim: int, include_self: bool, half_list: bool = False):
+def newton_loop(pair, pair_newton, dim: int, include_self: bool, half_list: bool = False, periodic: bool = True):
     """Loop over each pair of a same-set CSR list once (``j > i``), calling ``pair_newton`` that
     writes both ends: ``loop(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc)``.
 
@@ -205,7 +211,8 @@ def newton_loop(pair, pair_newton, dim: int, include_self: bool, half_list: bool
     half lists), at the price of scattered writes, so it always runs on one thread.  With
     ``include_self`` the self pairs are visited first, in a pass of their own, with the gather
     ``pair`` (a kind that *sets* a field on the self pair needs that before any neighbour adds).
-    ``half_list``: the CSR list holds each pair once (``j > i``), see :func:`_half_row`.
+    ``half_list``: the CSR list holds each pair once (``j > i``), see :func:`_half_row`; ``periodic``
+    as in :func:`csr_loop`.
     """
     sep = separation(dim)
 
@@ -214,7 +221,7 @@ def newton_loop(pair, pair_newton, dim: int, include_self: bool, half_list: bool
         for i in numba.prange(n):
             pair(i, i, -1, sep(xd, xd, i, i, L, per), 0.0, src, dst, ef, p, acc)
 
-    row = _half_row(pair_newton, dim, half_list)
+    row = _half_row(pair_newton, dim, half_list, periodic)
 
     @numba.njit(parallel=True, nogil=True, fastmath=FLAGS)
     def half(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc):
@@ -338,7 +345,8 @@ def block_starts(offsets, T):
 
 
 @functools.cache
-def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc: int, half_list: bool = False):
+def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc: int, half_list: bool = False,
+                         periodic: bool = True):
     """The threaded :func:`newton_loop`: ``loop(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc, bufs)``.
 
     Thread ``t`` takes block ``t`` of the destinations (blocks of about equally many list entries,
@@ -359,7 +367,7 @@ def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc:
     """
     sep = separation(dim)
     views = _views(n_acc)
-    row = _half_row(pair_newton, dim, half_list)
+    row = _half_row(pair_newton, dim, half_list, periodic)
     red = _reducer(n_acc)
 
     @numba.njit(parallel=True, nogil=True, fastmath=FLAGS)
