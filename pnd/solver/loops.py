@@ -265,7 +265,11 @@ def _views(n_acc: int):
 
 @functools.cache
 def _reducer(n_acc: int):
-    """``red(acc, bufs, starts)``: :func:`reduce_copies` of ``n_acc`` accumulators in one threaded region."""
+    """``red(acc, bufs, starts)``: ``acc[k] += bufs[k].sum(axis=0)`` and ``bufs[k][...] = 0`` for each of the
+    ``n_acc`` accumulators, in one threaded region; copy ``t`` only from node ``starts[t + 1]`` on (it holds
+    nothing before).  ``acc[k]`` C-contiguous ``(n, ...)``, ``bufs[k]`` ``(T - 1,) + acc[k].shape``.
+    One function per count, as :func:`_views`: a parallel loop takes no tuple of (accumulator, copies)
+    pairs of different shapes (numba refuses the nested tuple), so the accumulators are written out."""
     if n_acc == 1:
         @numba.njit(parallel=True, nogil=True)
         def red(acc, bufs, starts):
@@ -294,7 +298,7 @@ def _reducer(n_acc: int):
 
 @numba.njit(inline="always", nogil=True)
 def _reduce_rows(acc, copies, starts, part, parts):
-    """Part ``part`` of ``parts`` of :func:`reduce_copies` (a contiguous range of the nodes it sums)."""
+    """Part ``part`` of ``parts`` of one accumulator's sum in :func:`_reducer` (a contiguous range of nodes)."""
     T = copies.shape[0]
     n = acc.shape[0]
     if T == 0 or n == 0:
@@ -321,15 +325,6 @@ def _reduce_rows(acc, copies, starts, part, parts):
         flat[q] += s
 
 
-@numba.njit(parallel=True, nogil=True)
-def reduce_copies(acc, copies, starts):
-    """``acc += copies.sum(axis=0)`` and ``copies[...] = 0``, copy ``t`` only from node ``starts[t + 1]``
-    on (it holds nothing before); ``acc`` C-contiguous ``(n, ...)``, ``copies`` ``(T - 1,) + acc.shape``."""
-    P = numba.get_num_threads()
-    for t in numba.prange(P):
-        _reduce_rows(acc, copies, starts, t, P)
-
-
 @numba.njit(nogil=True)
 def block_starts(offsets, T):
     """The first row of each of ``T`` blocks holding about equally many entries, and ``n`` (int64, T + 1)."""
@@ -354,7 +349,7 @@ def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc:
     the periodic faces) and adds both ends of its pairs into its own memory: thread 0 into ``acc``
     itself, thread ``t > 0`` into copy ``t - 1`` of ``bufs`` (one zeroed copy of every accumulator
     per further thread, shape ``(T - 1,) + acc.shape``), so no two threads write the same memory.
-    The loop then adds the copies into ``acc`` and zeroes them (:func:`reduce_copies`); as every
+    The loop then adds the copies into ``acc`` and zeroes them (:func:`_reducer`); as every
     pair has ``j > i``, copy ``t`` holds nothing below its block's first row and is summed from
     there on.  Equal to the serial loop up to the order of additions.
     (Until 2026-12-15 every thread had a copy, blocks held equally many rows and the copies were

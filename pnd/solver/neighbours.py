@@ -421,14 +421,13 @@ _PLAIN_SLACK = 1.01
 
 
 @numba.njit(cache=False)
-def _max_disp2(x, x0, length, periodic):
-    """Max over particles of the squared displacement ``x - x0`` (m^2, see :func:`_block_max_disp2`;
-    ``length`` and ``periodic`` are unused, kept for one signature with the callers)."""
+def _max_disp2(x, x0):
+    """Max over particles of the squared displacement ``x - x0`` (m^2, see :func:`_block_max_disp2`)."""
     return _block_max_disp2(x, x0, 0, x.shape[0])
 
 
 @numba.njit(parallel=True, cache=False)
-def _max_disp2_parallel(x, x0, length, periodic):
+def _max_disp2_parallel(x, x0):
     """:func:`_max_disp2` on every thread: each takes a block of particles, then the blocks' maxima."""
     n = x.shape[0]
     T = numba.get_num_threads()
@@ -666,14 +665,14 @@ class NeighbourList:
         if x_dst.shape != self._x_dst0.shape:
             return True
         lim2 = (0.5 * self.skin) ** 2
-        if x_dst.shape[0] and _max_disp2(x_dst, self._x_dst0, length, periodic) > lim2:
+        if x_dst.shape[0] and _max_disp2(x_dst, self._x_dst0) > lim2:
             return True
         if x_src is x_dst and self._x_src0 is self._x_dst0:
             return False  # one array for both sets, now and at the build
         x_src = _as_positions(x_src, dim, "x_src")
         if x_src.shape != self._x_src0.shape:
             return True
-        return bool(x_src.shape[0] and _max_disp2(x_src, self._x_src0, length, periodic) > lim2)
+        return bool(x_src.shape[0] and _max_disp2(x_src, self._x_src0) > lim2)
 
     def stale(self, x_dst, x_src, length, periodic) -> bool:
         """The per-tick check of a scheduler whose box and set sizes are fixed.
@@ -686,11 +685,11 @@ class NeighbourList:
             return True
         lim2 = (0.5 * self.skin) ** 2
         disp2 = _max_disp2_parallel if (self.parallel and numba.get_num_threads() > 1) else _max_disp2
-        if x_dst.shape[0] and disp2(x_dst, self._x_dst0, length, periodic) > lim2:
+        if x_dst.shape[0] and disp2(x_dst, self._x_dst0) > lim2:
             return True
         if self._x_src0 is self._x_dst0:
             return False
-        return bool(x_src.shape[0] and disp2(x_src, self._x_src0, length, periodic) > lim2)
+        return bool(x_src.shape[0] and disp2(x_src, self._x_src0) > lim2)
 
     def update(self, x_dst, x_src, lo, length, periodic, force=False) -> bool:
         """Rebuild the list (radius ``rcut + skin``, m) if needed (or ``force``); return True if rebuilt."""

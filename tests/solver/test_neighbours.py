@@ -293,8 +293,8 @@ def test_threaded_displacement_check_equals_serial():
     x0 = rng.uniform(0, 1, (10_001, 3)) * L
     x = x0 + rng.normal(0, 0.01, x0.shape)
     ref = float(np.max(((x - x0) ** 2).sum(1)))
-    assert _max_disp2(x, x0, L, per) == pytest.approx(ref, rel=1e-12)
-    assert _max_disp2_parallel(x, x0, L, per) == _max_disp2(x, x0, L, per)
+    assert _max_disp2(x, x0) == pytest.approx(ref, rel=1e-12)
+    assert _max_disp2_parallel(x, x0) == _max_disp2(x, x0)
     x[::7, 0] += L[0]  # wrapped by hand: a move of a box length (the list must be rebuilt)
-    assert _max_disp2(x, x0, L, per) >= L[0] ** 2 * (1 - 1e-3)
-    assert _max_disp2_parallel(x, x0, L, per) == _max_disp2(x, x0, L, per)
+    assert _max_disp2(x, x0) >= L[0] ** 2 * (1 - 1e-3)
+    assert _max_disp2_parallel(x, x0) == _max_disp2(x, x0)

@@ -112,23 +112,27 @@ def test_block_starts_balance_the_entries():
     assert np.array_equal(block_starts(np.zeros(1, np.int64), 2), [0, 0, 0])  # no rows
 
 
-def test_reduce_copies_sums_from_each_block():
-    """The copies' sum into the accumulator, copy t from its block's first node on, copies left zero."""
-    from pnd.solver.loops import reduce_copies
+def test_copies_are_summed_from_each_block():
+    """The threaded pass's sum of the per-thread copies (1-3 accumulators of different shapes in one
+    region) against numpy: copy t from its block's first node on, the copies left zero."""
+    from pnd.solver.loops import _reducer
 
     rng = np.random.default_rng(9)
     n = 1000
+    shapes = ((n, 3), (n,), (n, 2))
     for T in (2, 3, 5):
         starts = np.array([0] + sorted(rng.integers(0, n, T - 1)) + [n], np.int64)
-        for shape in ((n,), (n, 3)):
-            acc = rng.normal(size=shape)
-            copies = np.zeros((T - 1,) + shape)
-            for t in range(T - 1):
-                copies[t, starts[t + 1]:] = rng.normal(size=(n - starts[t + 1],) + shape[1:])
-            want = acc + copies.sum(axis=0)
-            reduce_copies(acc, copies, starts)
-            np.testing.assert_allclose(acc, want, rtol=1e-15, atol=1e-15)
-            assert not copies.any()
+        for k in (1, 2, 3):
+            acc = tuple(rng.normal(size=sh) for sh in shapes[:k])
+            copies = tuple(np.zeros((T - 1,) + sh) for sh in shapes[:k])
+            for c in copies:
+                for t in range(T - 1):
+                    c[t, starts[t + 1]:] = rng.normal(size=c[t, starts[t + 1]:].shape)
+            want = [a + c.sum(axis=0) for a, c in zip(acc, copies)]
+            _reducer(k)(acc, copies, starts)
+            for a, w, c in zip(acc, want, copies):
+                np.testing.assert_allclose(a, w, rtol=1e-15, atol=1e-15)
+                assert not c.any()
 
 
 def test_threaded_newton_on_more_threads():

@@ -18,8 +18,13 @@ def _scene():
 
 
 def test_profile_is_the_tick():
+    import time
+
     a, b = _scene(), _scene()
+    profile(_scene(), 2)  # compile outside the timed call
+    t0 = time.perf_counter()
     out = profile(a, 40)
+    wall = time.perf_counter() - t0
     b.run(40)
     assert a.tick == b.tick == 40
     for f in ("x", "v", "rho"):
@@ -27,7 +32,8 @@ def test_profile_is_the_tick():
     assert sum(nl.n_builds for nl in a.nlists.values()) > 1  # the lists were rebuilt on the way
     parts = sum(v for k, v in out.items() if k not in ("total", "python"))
     assert out["total"] >= parts > 0
-    assert out["python"] == out["total"] - parts
+    # the total is the time of the profiled ticks themselves (not of further ticks run after them)
+    assert 0.8 * wall <= 40 * out["total"] <= wall
 
 
 def test_memory_counts_each_array_once():
