@@ -11,14 +11,14 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from pnd.jit import njit
 from pnd.edges.base import EdgeKind
 from pnd.errors import GraphError
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _body_node(i, e, dst, ef, p, acc, L, per):
     m = dst[1]
     f = acc[0]
@@ -26,7 +26,7 @@ def _body_node(i, e, dst, ef, p, acc, L, per):
         f[i, c] += m[i] * p[c]
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _body_energy(i, e, dst, ef, p, acc, L, per):
     x, m = dst[0], dst[1]
     s = 0.0

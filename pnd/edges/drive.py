@@ -1,14 +1,14 @@
 """A gated drive: a dual's activation (or gate) becomes a force on the same particle."""
 from __future__ import annotations
 
-import numba
 import numpy as np
 
+from pnd.jit import njit
 from pnd.edges.base import EdgeKind, finite, positive
 from pnd.errors import GraphError
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _drive_node(i, e, dst, ef, p, acc, L, per):
     x, g = dst[0], dst[1]
     amp = p[0] * g[i]

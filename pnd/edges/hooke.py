@@ -1,20 +1,20 @@
 """Hookean bonds of the lattice spring model (paper Eq. 3)."""
 from __future__ import annotations
 
-import numba
 import numpy as np
 
+from pnd.jit import njit
 from pnd.edges.base import EdgeKind, positive
 from pnd.errors import GraphError
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _hooke_scale(e, r, ef):
     """``-k (r - r0) / r`` (N/m): times the separation, the force on the bond's first end."""
     return -ef[1][e] * (r - ef[0][e]) / r
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _hooke_pair(i, j, e, d, r, src, dst, ef, p, acc):
     if r > 0.0:
         s = _hooke_scale(e, r, ef)
@@ -23,7 +23,7 @@ def _hooke_pair(i, j, e, d, r, src, dst, ef, p, acc):
             f[i, c] += s * d[c]
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _hooke_newton(i, j, e, d, r, src, dst, ef, p, acc):
     # the bond's force on both ends at once (each bond is visited once on the Newton path)
     if r > 0.0:
@@ -34,7 +34,7 @@ def _hooke_newton(i, j, e, d, r, src, dst, ef, p, acc):
             f[j, c] -= s * d[c]
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _hooke_energy(i, j, e, d, r, src, dst, ef, p, acc):
     # each bond is visited from both ends: half of U = k (r - r0)^2 / 2 each
     acc[0][i] += 0.25 * ef[1][e] * (r - ef[0][e]) ** 2

@@ -16,20 +16,20 @@ from __future__ import annotations
 
 import math
 
-import numba
 
+from pnd.jit import njit
 from pnd.edges.base import EdgeKind, positive
 from pnd.errors import GraphError
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _repulsion_scale(r, p):
     """``(A pi / r0) sin(pi r / r0) / r`` (N/m): times the separation, the force on the first end.
     ``p = (A (J), r0 (m), pi/r0 (1/m), A pi/r0 (N))``."""
     return p[3] * math.sin(p[2] * r) / r
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _repulsion_pair(i, j, e, d, r, src, dst, ef, p, acc):
     if r > 0.0 and r < p[1]:
         s = _repulsion_scale(r, p)
@@ -38,7 +38,7 @@ def _repulsion_pair(i, j, e, d, r, src, dst, ef, p, acc):
             f[i, c] += s * d[c]
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _repulsion_newton(i, j, e, d, r, src, dst, ef, p, acc):
     # one set with itself, each pair once: the opposite force on the other end
     if r > 0.0 and r < p[1]:
@@ -49,7 +49,7 @@ def _repulsion_newton(i, j, e, d, r, src, dst, ef, p, acc):
             f[j, c] -= s * d[c]
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _repulsion_energy(i, j, e, d, r, src, dst, ef, p, acc):
     # each pair is visited from both ends: half of U each
     if r < p[1]:

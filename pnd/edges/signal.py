@@ -21,9 +21,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from pnd.jit import njit
 from pnd.edges.base import EdgeKind
 from pnd.errors import GraphError
 from pnd.field import Field
@@ -35,29 +35,29 @@ BIAS = Field("b", (), role="param", unit="1", doc="bias added to a neuron's inpu
 ACTIVATIONS = ("relu", "linear", "tanh", "sigmoid")
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _synapse_pair(i, j, e, d, r, src, dst, ef, p, acc):
     # d and r are the separation of the two ends, meaningless (zero) for neurons: a message needs neither
     acc[0][i] += ef[0][e] * src[0][j]
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _relu(i, e, dst, ef, p, acc, L, per):
     v = dst[0][i] + dst[1][i]
     acc[0][i] = v if v > 0.0 else 0.0
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _linear(i, e, dst, ef, p, acc, L, per):
     acc[0][i] = dst[0][i] + dst[1][i]
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _tanh(i, e, dst, ef, p, acc, L, per):
     acc[0][i] = math.tanh(dst[0][i] + dst[1][i])
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _sigmoid(i, e, dst, ef, p, acc, L, per):
     acc[0][i] = 1.0 / (1.0 + math.exp(-(dst[0][i] + dst[1][i])))
 

@@ -51,9 +51,9 @@ from __future__ import annotations
 import functools
 import math
 
-import numba
 import numpy as np
 
+from pnd.jit import njit
 from pnd.edges.base import EdgeKind, positive
 from pnd.errors import GraphError
 from pnd.field import Field
@@ -82,7 +82,7 @@ def _tag(kind, tag):
     return tag
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def push(s, A, r0):
     """``F(s)`` (N) at distance ``s`` (m) from the surface, for ``s < r0`` (see the module docstring)."""
     q = s / r0
@@ -91,7 +91,7 @@ def push(s, A, r0):
     return A * math.pi / r0 * 0.5 / max(q, 1e-3)
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def potential(s, A, r0):
     """``U(s)`` (J), the integral of :func:`push` from ``s`` to ``r0`` (the core floored as in ``push``)."""
     if s >= r0:
@@ -105,7 +105,7 @@ def potential(s, A, r0):
     return u
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def closest_on_segment(px, py, bx, by):
     """Nearest point of the segment ``0 -> b`` to ``p``: ``(qx, qy, w0, w1)`` with barycentric weights."""
     bb = bx * bx + by * by
@@ -116,7 +116,7 @@ def closest_on_segment(px, py, bx, by):
     return t * bx, t * by, 1.0 - t, t
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def closest_on_triangle(px, py, pz, bx, by, bz, cx, cy, cz):
     """Nearest point of the triangle ``(0, b, c)`` to ``p`` and its barycentric weights ``(u, v, w)``.
 
@@ -160,7 +160,7 @@ def closest_on_triangle(px, py, pz, bx, by, bz, cx, cy, cz):
 @functools.cache
 def _contact_pair(dim):
     if dim == 2:
-        @numba.njit(inline="always")
+        @njit(inline="always")
         def pair(i, j, e, d, r, src, dst, ef, p, acc):
             xm, own = src[0], src[1]
             close, over, tri, wt, nrm = acc[0], acc[1], acc[2], acc[3], acc[4]
@@ -187,7 +187,7 @@ def _contact_pair(dim):
                         nrm[i, 0], nrm[i, 1] = -by / nb, bx / nb
         return pair
 
-    @numba.njit(inline="always")
+    @njit(inline="always")
     def pair(i, j, e, d, r, src, dst, ef, p, acc):
         xm, own = src[0], src[1]
         close, over, tri, wt, nrm = acc[0], acc[1], acc[2], acc[3], acc[4]
@@ -228,7 +228,7 @@ def _contact_pair(dim):
     return pair
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _push_node(i, e, dst, ef, p, acc, L, per):
     cl = dst[0][i]
     if cl > 0.0:
@@ -239,14 +239,14 @@ def _push_node(i, e, dst, ef, p, acc, L, per):
             f[i, c] += F * n[i, c]
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _push_energy(i, e, dst, ef, p, acc, L, per):
     cl = dst[0][i]
     if cl > 0.0:
         acc[0][i] += potential(p[1] - cl, p[0], p[1])
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _reaction_pair(i, j, e, d, r, src, dst, ef, p, acc):
     cl = src[0][j]
     if cl > 0.0:

@@ -1,9 +1,9 @@
 """A spring tying each particle to its initial position (paper: k')."""
 from __future__ import annotations
 
-import numba
 import numpy as np
 
+from pnd.jit import njit
 from pnd.edges.base import EdgeKind, positive
 from pnd.field import Field
 from pnd.solver.geometry import min_image
@@ -11,7 +11,7 @@ from pnd.solver.geometry import min_image
 ANCHOR = Field("x0", ("dim",), role="param", unit="m", doc="tether anchor (the position when the tether was connected)")
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _tether_node(i, e, dst, ef, p, acc, L, per):
     x, x0 = dst[0], dst[1]
     f = acc[0]
@@ -19,7 +19,7 @@ def _tether_node(i, e, dst, ef, p, acc, L, per):
         f[i, c] -= p[0] * min_image(x[i, c] - x0[i, c], L[c], per[c])
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _tether_energy(i, e, dst, ef, p, acc, L, per):
     x, x0 = dst[0], dst[1]
     s = 0.0

@@ -18,9 +18,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from pnd.jit import njit
 from pnd.edges.base import EdgeKind, finite, positive
 from pnd.errors import GraphError
 from pnd.field import Field
@@ -38,7 +38,7 @@ HEAT_FIELDS = (TEMPERATURE, DTDT, KAPPA, CP, RHO)
 MATERIAL = {"T": ("K", TEMPERATURE), "kappa": ("W/(m K)", KAPPA), "cp": ("J/(kg K)", CP), "rho": ("kg/m^3", RHO)}
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _heat_pair(i, j, e, d, r, src, dst, ef, p, acc):
     # p = (h (m), eta^2 (m^2), sigma (1/m^d)); src = (T, kappa, rho, m), dst = (T, kappa, rho, cp).
     # Index the tuples directly: unpacking them into locals in the hot loop

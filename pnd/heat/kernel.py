@@ -18,7 +18,8 @@ from __future__ import annotations
 
 import math
 
-import numba
+
+from pnd.jit import njit
 
 
 def lucy_sigma(dim: int, h: float) -> float:
@@ -32,7 +33,7 @@ def lucy_sigma(dim: int, h: float) -> float:
     raise ValueError(f"Lucy kernel: dim must be 1, 2 or 3, got {dim!r}")
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def lucy_w(r, h, sigma):
     """``W(r)`` (1/m^dim)."""
     q = r / h
@@ -42,7 +43,7 @@ def lucy_w(r, h, sigma):
     return sigma * (1.0 + 3.0 * q) * a * a * a
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def lucy_dw_over_r(r, h, sigma):
     """``(dW/dr) / r`` (1/m^(dim+2)), <= 0, finite at ``r = 0``."""
     q = r / h

@@ -10,8 +10,10 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from pnd.jit import njit
 
-@numba.njit(inline="always", cache=False)
+
+@njit(inline="always", cache=False)
 def min_image(d, length, periodic):
     """Fold one separation component ``d`` (m) into the minimum image.
 
@@ -24,7 +26,7 @@ def min_image(d, length, periodic):
     return d
 
 
-@numba.njit(inline="always", cache=False)
+@njit(inline="always", cache=False)
 def wrap(x, lo, length, periodic):
     """Map one coordinate ``x`` (m) back into ``[lo, lo + length)`` on a periodic axis."""
     if periodic:

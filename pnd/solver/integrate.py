@@ -15,6 +15,7 @@ import functools
 
 import numba
 
+from pnd.jit import njit
 from pnd.solver.loops import FLAGS
 
 
@@ -24,7 +25,7 @@ def _kernels(parallel: bool, dim: int):
     # (a loop over x.shape[1] made the 15k SPH box's kicks 1.5x slower; same numbers)
     D = int(dim)
 
-    @numba.njit(parallel=parallel, nogil=True, fastmath=FLAGS)
+    @njit(parallel=parallel, nogil=True, fastmath=FLAGS)
     def kick_drift(x, v, f, m, dt):
         n = x.shape[0]
         for i in numba.prange(n):
@@ -33,7 +34,7 @@ def _kernels(parallel: bool, dim: int):
                 v[i, k] += a * f[i, k]
                 x[i, k] += dt * v[i, k]
 
-    @numba.njit(parallel=parallel, nogil=True, fastmath=FLAGS)
+    @njit(parallel=parallel, nogil=True, fastmath=FLAGS)
     def kick(v, f, m, dt):
         n = v.shape[0]
         for i in numba.prange(n):
@@ -41,7 +42,7 @@ def _kernels(parallel: bool, dim: int):
             for k in range(D):
                 v[i, k] += a * f[i, k]
 
-    @numba.njit(parallel=parallel, nogil=True, fastmath=FLAGS)
+    @njit(parallel=parallel, nogil=True, fastmath=FLAGS)
     def half_rate(q, dq, dt):
         for i in numba.prange(q.shape[0]):
             q[i] += 0.5 * dt * dq[i]

@@ -29,8 +29,9 @@ import functools
 import numba
 import numpy as np
 
+from pnd.jit import njit
 from pnd.solver.geometry import min_image
-from pnd.solver.threads import num_threads  # not numba.get_num_threads(): its compiled overload references print
+from pnd.solver.threads import num_threads, set_threads  # not numba.get_num_threads(): its compiled overload references print
 
 FLAGS = {"contract"}
 """LLVM fast-math flags of every pair and node loop (and of the updaters): ``contract`` lets
@@ -43,16 +44,16 @@ FLAGS = {"contract"}
 def separation(dim: int):
     """A function ``sep(xd, xs, i, j, L, per) -> tuple`` of the minimum-image ``xd[i] - xs[j]`` (m)."""
     if dim == 1:
-        @numba.njit(inline="always")
+        @njit(inline="always")
         def sep(xd, xs, i, j, L, per):
             return (min_image(xd[i, 0] - xs[j, 0], L[0], per[0]),)
     elif dim == 2:
-        @numba.njit(inline="always")
+        @njit(inline="always")
         def sep(xd, xs, i, j, L, per):
             return (min_image(xd[i, 0] - xs[j, 0], L[0], per[0]),
                     min_image(xd[i, 1] - xs[j, 1], L[1], per[1]))
     elif dim == 3:
-        @numba.njit(inline="always")
+        @njit(inline="always")
         def sep(xd, xs, i, j, L, per):
             return (min_image(xd[i, 0] - xs[j, 0], L[0], per[0]),
                     min_image(xd[i, 1] - xs[j, 1], L[1], per[1]),
@@ -71,15 +72,15 @@ def difference(dim: int):
     rule out that the arrays overlap).
     """
     if dim == 1:
-        @numba.njit(inline="always")
+        @njit(inline="always")
         def diff(a, b, i, j):
             return (a[i, 0] - b[j, 0],)
     elif dim == 2:
-        @numba.njit(inline="always")
+        @njit(inline="always")
         def diff(a, b, i, j):
             return (a[i, 0] - b[j, 0], a[i, 1] - b[j, 1])
     elif dim == 3:
-        @numba.njit(inline="always")
+        @njit(inline="always")
         def diff(a, b, i, j):
             return (a[i, 0] - b[j, 0], a[i, 1] - b[j, 1], a[i, 2] - b[j, 2])
     else:  # pragma: no cover - Graph refuses other dimensions
@@ -93,7 +94,7 @@ def plain_separation(dim: int):
     neighbour list marks plain (:attr:`pnd.solver.neighbours.NeighbourList.plain`)."""
     diff = difference(dim)
 
-    @numba.njit(inline="always")
+    @njit(inline="always")
     def sep(xd, xs, i, j, L, per):
         return diff(xd, xs, i, j)
 
@@ -106,7 +107,7 @@ def _gather_row(pair, dim: int, plain: bool):
     leaves the minimum image out (the row's stored differences are minimum images)."""
     sep = plain_separation(dim) if plain else separation(dim)
 
-    @numba.njit(inline="always")
+    @njit(inline="always")
     def row(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc):
         for e in range(offsets[i], offsets[i + 1]):
             j = indices[e]
@@ -125,11 +126,11 @@ def _select(img, raw, periodic: bool):
     periodic axis every row is plain and only ``raw`` is compiled (the second copy of the row costs
     compile time: the laptop tube's first build 23 → 31 s with both)."""
     if not periodic:
-        @numba.njit(inline="always")
+        @njit(inline="always")
         def row(i, xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc):
             raw(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
     else:
-        @numba.njit(inline="always")
+        @njit(inline="always")
         def row(i, xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc):
             if plain[i]:
                 raw(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc)
@@ -151,7 +152,7 @@ def csr_loop(pair, dim: int, parallel: bool, include_self: bool, periodic: bool 
     sep = separation(dim)
     row = _select(_gather_row(pair, dim, False), _gather_row(pair, dim, True), periodic)
 
-    @numba.njit(parallel=True, nogil=True, fastmath=FLAGS)
+    @njit(parallel=True, nogil=True, fastmath=FLAGS)
     def loop(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc):
         n = offsets.shape[0] - 1
         for i in numba.prange(n):
@@ -162,12 +163,12 @@ def csr_loop(pair, dim: int, parallel: bool, include_self: bool, periodic: bool 
     if parallel:
         return loop
 
-    @numba.njit(nogil=True)
+    @njit(nogil=True)
     def serial(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc):
         n = num_threads()
-        numba.set_num_threads(1)
+        set_threads(1)
         loop(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc)
-        numba.set_num_threads(n)
+        set_threads(n)
 
     return serial
 
@@ -176,7 +177,7 @@ def csr_loop(pair, dim: int, parallel: bool, include_self: bool, periodic: bool 
 def _half_row_sep(pair_newton, dim: int, half_list: bool, plain: bool):
     sep = plain_separation(dim) if plain else separation(dim)
 
-    @numba.njit(inline="always")
+    @njit(inline="always")
     def row(i, xd, xs, L, per, offsets, indices, rc2, src, dst, ef, p, acc):
         for e in range(offsets[i], offsets[i + 1]):
             j = indices[e]
@@ -217,14 +218,14 @@ def newton_loop(pair, pair_newton, dim: int, include_self: bool, half_list: bool
     """
     sep = separation(dim)
 
-    @numba.njit(parallel=True, nogil=True, fastmath=FLAGS)
+    @njit(parallel=True, nogil=True, fastmath=FLAGS)
     def selfs(xd, L, per, n, src, dst, ef, p, acc):
         for i in numba.prange(n):
             pair(i, i, -1, sep(xd, xd, i, i, L, per), 0.0, src, dst, ef, p, acc)
 
     row = _half_row(pair_newton, dim, half_list, periodic)
 
-    @numba.njit(parallel=True, nogil=True, fastmath=FLAGS)
+    @njit(parallel=True, nogil=True, fastmath=FLAGS)
     def half(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc):
         n = offsets.shape[0] - 1
         # prange with one thread: numba's parfor lowering keeps the hot loop free of
@@ -232,14 +233,14 @@ def newton_loop(pair, pair_newton, dim: int, include_self: bool, half_list: bool
         for i in numba.prange(n):
             row(i, xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc)
 
-    @numba.njit(nogil=True)
+    @njit(nogil=True)
     def serial(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc):
         n = num_threads()
-        numba.set_num_threads(1)
+        set_threads(1)
         if include_self:
             selfs(xd, L, per, offsets.shape[0] - 1, src, dst, ef, p, acc)
         half(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc)
-        numba.set_num_threads(n)
+        set_threads(n)
 
     return serial
 
@@ -248,15 +249,15 @@ def newton_loop(pair, pair_newton, dim: int, include_self: bool, half_list: bool
 def _views(n_acc: int):
     """``views(bufs, t) -> tuple``: thread ``t``'s slice of each per-thread buffer (one per accumulator)."""
     if n_acc == 1:
-        @numba.njit(inline="always")
+        @njit(inline="always")
         def views(b, t):
             return (b[0][t],)
     elif n_acc == 2:
-        @numba.njit(inline="always")
+        @njit(inline="always")
         def views(b, t):
             return (b[0][t], b[1][t])
     elif n_acc == 3:
-        @numba.njit(inline="always")
+        @njit(inline="always")
         def views(b, t):
             return (b[0][t], b[1][t], b[2][t])
     else:
@@ -272,20 +273,20 @@ def _reducer(n_acc: int):
     One function per count, as :func:`_views`: a parallel loop takes no tuple of (accumulator, copies)
     pairs of different shapes (numba refuses the nested tuple), so the accumulators are written out."""
     if n_acc == 1:
-        @numba.njit(parallel=True, nogil=True)
+        @njit(parallel=True, nogil=True)
         def red(acc, bufs, starts):
             P = num_threads()
             for t in numba.prange(P):
                 _reduce_rows(acc[0], bufs[0], starts, t, P)
     elif n_acc == 2:
-        @numba.njit(parallel=True, nogil=True)
+        @njit(parallel=True, nogil=True)
         def red(acc, bufs, starts):
             P = num_threads()
             for t in numba.prange(P):
                 _reduce_rows(acc[0], bufs[0], starts, t, P)
                 _reduce_rows(acc[1], bufs[1], starts, t, P)
     elif n_acc == 3:
-        @numba.njit(parallel=True, nogil=True)
+        @njit(parallel=True, nogil=True)
         def red(acc, bufs, starts):
             P = num_threads()
             for t in numba.prange(P):
@@ -297,7 +298,7 @@ def _reducer(n_acc: int):
     return red
 
 
-@numba.njit(inline="always", nogil=True)
+@njit(inline="always", nogil=True)
 def _reduce_rows(acc, copies, starts, part, parts):
     """Part ``part`` of ``parts`` of one accumulator's sum in :func:`_reducer` (a contiguous range of nodes)."""
     T = copies.shape[0]
@@ -326,7 +327,7 @@ def _reduce_rows(acc, copies, starts, part, parts):
         flat[q] += s
 
 
-@numba.njit(nogil=True)
+@njit(nogil=True)
 def block_starts(offsets, T):
     """The first row of each of ``T`` blocks holding about equally many entries, and ``n`` (int64, T + 1)."""
     n = offsets.shape[0] - 1
@@ -366,7 +367,7 @@ def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc:
     row = _half_row(pair_newton, dim, half_list, periodic)
     red = _reducer(n_acc)
 
-    @numba.njit(parallel=True, nogil=True, fastmath=FLAGS)
+    @njit(parallel=True, nogil=True, fastmath=FLAGS)
     def blocks(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc, bufs, starts):
         n = offsets.shape[0] - 1
         if include_self:
@@ -382,7 +383,7 @@ def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc:
                 for i in range(starts[t], starts[t + 1]):
                     row(i, xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc_t)
 
-    @numba.njit(nogil=True)
+    @njit(nogil=True)
     def loop(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc, bufs):
         starts = block_starts(offsets, bufs[0].shape[0] + 1)
         blocks(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc, bufs, starts)
@@ -391,7 +392,7 @@ def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc:
     return loop
 
 
-@numba.njit(parallel=True, nogil=True)
+@njit(parallel=True, nogil=True)
 def zero_threaded(flat, value):
     """``flat[:] = value`` on every thread (``flat`` 1D): the scheduler's zeroing of large accumulators."""
     for q in numba.prange(flat.shape[0]):
@@ -402,7 +403,7 @@ def zero_threaded(flat, value):
 def node_loop(node, parallel: bool):
     """Loop ``node`` over a subset: ``loop(idx, L, per, dst, ef, p, acc)``."""
 
-    @numba.njit(parallel=True, nogil=True, fastmath=FLAGS)
+    @njit(parallel=True, nogil=True, fastmath=FLAGS)
     def loop(idx, L, per, dst, ef, p, acc):
         for e in numba.prange(idx.shape[0]):
             node(idx[e], e, dst, ef, p, acc, L, per)
@@ -410,12 +411,12 @@ def node_loop(node, parallel: bool):
     if parallel:
         return loop
 
-    @numba.njit(nogil=True)
+    @njit(nogil=True)
     def serial(idx, L, per, dst, ef, p, acc):
         n = num_threads()
-        numba.set_num_threads(1)
+        set_threads(1)
         loop(idx, L, per, dst, ef, p, acc)
-        numba.set_num_threads(n)
+        set_threads(n)
 
     return serial
 

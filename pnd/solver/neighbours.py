@@ -35,6 +35,7 @@ import math
 import numba
 import numpy as np
 
+from pnd.jit import njit
 from pnd.solver.geometry import wrap
 from pnd.solver.threads import num_threads
 
@@ -59,7 +60,7 @@ _CELL_PAD = 1.0 + 1e-9
 # --------------------------------------------------------------------------- #
 # kernels
 # --------------------------------------------------------------------------- #
-@numba.njit(cache=False)
+@njit(cache=False)
 def _cell_coords(x, origin, cell, ncell, periodic, lo, length):
     """Integer cell coordinates (n, 3) of positions ``x`` (n, dim), padded with 0."""
     n, dim = x.shape
@@ -76,7 +77,7 @@ def _cell_coords(x, origin, cell, ncell, periodic, lo, length):
     return out
 
 
-@numba.njit(cache=False)
+@njit(cache=False)
 def _bin_sources(x, coords, ncell, lo, length, periodic):
     """Counting sort of sources by cell.
 
@@ -108,7 +109,7 @@ def _bin_sources(x, coords, ncell, lo, length, periodic):
     return cell_start, order, xs
 
 
-@numba.njit(cache=False)
+@njit(cache=False)
 def _cell_order(coords, ncell):
     """Indices of the particles with cell coordinates ``coords`` sorted by cell (stable)."""
     n = coords.shape[0]
@@ -130,7 +131,7 @@ def _cell_order(coords, ncell):
     return order
 
 
-@numba.njit(inline="always", cache=False)
+@njit(inline="always", cache=False)
 def _fold(d, length, half, periodic):
     """Minimum image of a separation ``d`` (m) of two wrapped coordinates (``|d| <= L``).
 
@@ -145,7 +146,7 @@ def _fold(d, length, half, periodic):
     return d
 
 
-@numba.njit(inline="always", cache=False)
+@njit(inline="always", cache=False)
 def _scan(k0, k1, i, p0, p1, p2, xs, order, L0, L1, L2, h0, h1, h2, q0, q1, q2, r2, same, out, base, cap, cnt,
           store):
     """The candidates ``k0 <= k < k1`` of one run of cells, without a branch on the outcome.
@@ -173,7 +174,7 @@ def _scan(k0, k1, i, p0, p1, p2, xs, order, L0, L1, L2, h0, h1, h2, q0, q1, q2, 
     return cnt
 
 
-@numba.njit(inline="always", cache=False)
+@njit(inline="always", cache=False)
 def _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
                lo3, periodic3, length3, r2, same, out, base, write, cap):
     """Count the neighbours of dst ``i`` (``write`` 0) and store them from ``out[base]``: ``write`` 1
@@ -306,7 +307,7 @@ def _fill_impl(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
         _sort_row(indices, s, e)
 
 
-@numba.njit(inline="always", cache=False)
+@njit(inline="always", cache=False)
 def _sort_row(indices, s, e):
     if e - s > 32:
         indices[s:e].sort()
@@ -345,20 +346,20 @@ def _compact_impl(counts, cap, slab, offsets, indices):
 
 
 # One Python body, two compilations: prange is a plain range in the serial one.
-_count_serial = numba.njit(cache=False)(_count_impl)
-_count_parallel = numba.njit(parallel=True, cache=False)(_count_impl)
-_fill_serial = numba.njit(cache=False)(_fill_impl)
-_fill_parallel = numba.njit(parallel=True, cache=False)(_fill_impl)
-_fill_capped_serial = numba.njit(cache=False)(_fill_capped_impl)
-_fill_capped_parallel = numba.njit(parallel=True, cache=False)(_fill_capped_impl)
-_compact_serial = numba.njit(cache=False)(_compact_impl)
-_compact_parallel = numba.njit(parallel=True, cache=False)(_compact_impl)
+_count_serial = njit(cache=False)(_count_impl)
+_count_parallel = njit(parallel=True, cache=False)(_count_impl)
+_fill_serial = njit(cache=False)(_fill_impl)
+_fill_parallel = njit(parallel=True, cache=False)(_fill_impl)
+_fill_capped_serial = njit(cache=False)(_fill_capped_impl)
+_fill_capped_parallel = njit(parallel=True, cache=False)(_fill_capped_impl)
+_compact_serial = njit(cache=False)(_compact_impl)
+_compact_parallel = njit(parallel=True, cache=False)(_compact_impl)
 
 #: largest slab (entries) of the one-pass build; beyond it the two passes use less memory
 SLAB_MAX = 1 << 24
 
 
-@numba.njit(inline="always", cache=False)
+@njit(inline="always", cache=False)
 def _block_max_disp2(x, x0, lo, hi):
     """Max over particles ``lo <= i < hi`` of the squared displacement ``x - x0`` (m^2), in stored
     coordinates: a particle moved by a whole box length by hand has moved (the pair loops'
@@ -384,7 +385,7 @@ def _block_max_disp2(x, x0, lo, hi):
     return m.max()
 
 
-@numba.njit(cache=False)
+@njit(cache=False)
 def _plain_rows(offsets, indices, x_dst, x_src, length, periodic, margin):
     """1 for each row whose entries all have ``|x_dst[i] - x_src[j]| < L/2 - margin`` (stored
     coordinates) along every periodic axis, else 0.  With ``margin`` the skin, such a row's plain
@@ -421,13 +422,13 @@ def plain_rows(offsets, indices, x_dst, x_src, length, periodic, margin):
 _PLAIN_SLACK = 1.01
 
 
-@numba.njit(cache=False)
+@njit(cache=False)
 def _max_disp2(x, x0):
     """Max over particles of the squared displacement ``x - x0`` (m^2, see :func:`_block_max_disp2`)."""
     return _block_max_disp2(x, x0, 0, x.shape[0])
 
 
-@numba.njit(parallel=True, cache=False)
+@njit(parallel=True, cache=False)
 def _max_disp2_parallel(x, x0):
     """:func:`_max_disp2` on every thread: each takes a block of particles, then the blocks' maxima."""
     n = x.shape[0]
@@ -737,7 +738,7 @@ class NeighbourList:
         return _merge_rows(rt_off, rt_ind, self.offsets, self.indices)
 
 
-@numba.njit(cache=False)
+@njit(cache=False)
 def _transpose_csr(offsets, indices, n_src):
     """The CSR of the reverse direction: for every source ``j`` (``n_src`` of them) the destinations ``i``
     that list it, sorted."""
@@ -757,7 +758,7 @@ def _transpose_csr(offsets, indices, n_src):
     return counts, out
 
 
-@numba.njit(cache=False)
+@njit(cache=False)
 def _merge_rows(oa, ia, ob, ib):
     """Row by row concatenation of two CSR lists with equally many rows (``a``'s entries first)."""
     n = oa.shape[0] - 1

@@ -116,11 +116,18 @@ class Simulation:
     max_substeps : int
         Adaptive mode refuses (StabilityError, before the tick) to split a
         tick into more sub-steps than this.
+    threads : "auto" or int
+        Threads of the threaded loops during :meth:`run`: ``"auto"`` (default)
+        measures, while it runs, whether numba's threads beat one thread on this
+        machine now (another busy process parks a thread and makes every parallel
+        region wait: :mod:`pnd.solver.governor`); an integer fixes the count
+        (capped by numba's thread count).  Results are the same either way.
     """
 
     def __init__(self, graph, dt: float, dT: float | None = None, clocks: dict[str, int] | None = None,
                  parallel: bool | None = None, skin: float = 0.2, guards=None, allow_unstable: bool = False,
-                 adaptive: bool = False, adaptive_every: int = 20, max_substeps: int = 1000) -> None:
+                 adaptive: bool = False, adaptive_every: int = 20, max_substeps: int = 1000,
+                 threads: int | str = "auto") -> None:
         from pnd.solver.guards import Guards
 
         self.graph = graph
@@ -145,6 +152,9 @@ class Simulation:
             raise PlanError(f"Simulation: adaptive_every must be a positive whole number of ticks, got {adaptive_every!r}")
         if int(max_substeps) != max_substeps or max_substeps < 1:
             raise PlanError(f"Simulation: max_substeps must be a positive integer, got {max_substeps!r}")
+        self.threads = threads
+        self._governor = None
+        self._governed = False
         self.adaptive_every = int(adaptive_every)
         self.max_substeps = int(max_substeps)
         self.substeps = 1
@@ -332,7 +342,7 @@ class Simulation:
 
     def one_thread(self) -> bool:
         """Whether this tick runs the one-thread variant of the threaded loops (numba has one thread now)."""
-        return self._threaded and numba.get_num_threads() == 1
+        return self._threaded and not self._governed and numba.get_num_threads() == 1
 
     # -- running -------------------------------------------------------------------
     @property
@@ -446,29 +456,71 @@ class Simulation:
                     or not math.isfinite(n_ticks) or int(n_ticks) != n_ticks or n_ticks < 0):
                 raise PlanError(f"Simulation.run: n_ticks must be a non-negative integer, got {n_ticks!r}")
             n = int(n_ticks)
+        self.stopped = False
+        step = self.step
+
+        def ticks(m: int) -> int:
+            for i in range(m):
+                step()
+                if self.stopped:
+                    return i + 1
+            return m
+
+        bar = None
         if progress:
             from tqdm.auto import tqdm
 
             bar = tqdm(total=n, unit="tick", desc="pnd")
-            chunk = max(1, n // 200)
+            plain = ticks
+
+            def ticks(m: int) -> int:  # noqa: F811 - the same, counted on the bar
+                k = plain(m)
+                bar.update(k)
+                return k
+        try:
+            self._run_ticks(ticks, n)
+        finally:
+            if bar is not None:
+                bar.close()
+
+    @property
+    def threads(self) -> int | str:
+        """``"auto"`` or the fixed thread count of :meth:`run` (see the class docstring)."""
+        return self._threads
+
+    @threads.setter
+    def threads(self, value: int | str) -> None:
+        if value != "auto" and (isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1):
+            raise PlanError(f"Simulation: threads must be 'auto' or a positive integer, got {value!r}")
+        self._threads = value if value == "auto" else int(value)
+
+    def _run_ticks(self, ticks, n: int) -> None:
+        """``ticks(m)`` until ``n`` ticks are done or the run stops, at the thread count ``threads`` asks."""
+        from pnd.solver.governor import ThreadGovernor, usable_cores
+
+        before = numba.get_num_threads()
+        top = min(before, usable_cores())
+        if not self._threaded or top == 1 and before == 1:
             done = 0
-            self.stopped = False
             while done < n and not self.stopped:
-                m = min(chunk, n - done)
-                for _ in range(m):
-                    self.step()
-                    if self.stopped:
-                        break
-                done += m
-                bar.update(m)
-            bar.close()
-        else:
-            self.stopped = False
-            step = self.step
-            for _ in range(n):
-                step()
-                if self.stopped:
-                    break
+                done += ticks(n - done)
+            return
+        try:
+            if self._threads != "auto" or top == 1:
+                numba.set_num_threads(top if self._threads == "auto" else min(self._threads, before))
+                done = 0
+                while done < n and not self.stopped:
+                    done += ticks(n - done)
+                return
+            if self._governor is None or self._governor.n_max != top:
+                self._governor = ThreadGovernor(top)
+            # the threaded loops also at one thread: their blocks and sums do not depend on how many
+            # threads run them, so a switch changes the speed, never a bit of the result
+            self._governed = True
+            self._governor.run(ticks, n, numba.set_num_threads, lambda: self.stopped)
+        finally:
+            self._governed = False
+            numba.set_num_threads(before)
 
     # -- stability ---------------------------------------------------------------------
     def stable_dt(self):

@@ -27,9 +27,9 @@ from __future__ import annotations
 
 import functools
 
-import numba
 import numpy as np
 
+from pnd.jit import njit
 from pnd.edges.base import EdgeKind, finite, positive
 from pnd.errors import GraphError
 from pnd.field import Field
@@ -49,7 +49,7 @@ def _wall_pair(kname, dim):
     D = dim
 
     # src (fluid) = (p, rho, v); p = (h, g_0, ..., g_{dim-1}); acc = (ws, wp, wv)
-    @numba.njit(inline="always")
+    @njit(inline="always")
     def pair(i, j, e, d, r, src, dst, ef, p, acc):
         W = w(r, p[0])
         if W > 0.0:
@@ -109,7 +109,7 @@ class WallBoundary(SPHKind):
         return {"h": self.h} | ({} if self.g is None else {"|g|": float(np.linalg.norm(self.g))})
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _wall_state_ghost(i, e, dst, ef, p, acc, L, per):
     ws = dst[0][i]
     v = acc[2]
@@ -126,7 +126,7 @@ def _wall_state_ghost(i, e, dst, ef, p, acc, L, per):
     acc[1][i] = tait_inverse(pw, p[0], p[1])
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _wall_state_plain(i, e, dst, ef, p, acc, L, per):
     ws = dst[0][i]
     v = acc[2]

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import functools
 
-import numba
 
+from pnd.jit import njit
 from pnd.errors import GraphError
 from pnd.sph._common import SPHKind, need_density
 from pnd.sph.kernels import kernel
@@ -23,14 +23,14 @@ from pnd.sph.kernels import kernel
 def _summation_pair(kname, dim):
     w, _ = kernel(kname, dim)
 
-    @numba.njit(inline="always")
+    @njit(inline="always")
     def pair(i, j, e, d, r, src, dst, ef, p, acc):
         if e < 0:
             acc[0][i] = src[0][j] * w(0.0, p[0])
         else:
             acc[0][i] += src[0][j] * w(r, p[0])
 
-    @numba.njit(inline="always")
+    @njit(inline="always")
     def pair_newton(i, j, e, d, r, src, dst, ef, p, acc):
         wr = w(r, p[0])
         acc[0][i] += src[0][j] * wr

@@ -10,13 +10,13 @@ pass, and it makes ``p`` a visible field that the wall extrapolation reads.
 """
 from __future__ import annotations
 
-import numba
 
+from pnd.jit import njit
 from pnd.edges.base import EdgeKind, positive
 from pnd.sph._common import PRESSURE, need_density
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def tait(rho, rho0, B):
     """Tait pressure (Pa) of density ``rho`` (kg/m^3), gamma = 7."""
     x = rho / rho0
@@ -24,7 +24,7 @@ def tait(rho, rho0, B):
     return B * (x2 * x2 * x2 * x - 1.0)
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def tait_inverse(p, rho0, B):
     """Density (kg/m^3) of Tait pressure ``p`` (Pa); the base is clipped at 1e-6 under extreme tension."""
     base = p / B + 1.0
@@ -33,7 +33,7 @@ def tait_inverse(p, rho0, B):
     return rho0 * base ** (1.0 / 7.0)
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _tait_node(i, e, dst, ef, p, acc, L, per):
     acc[0][i] = tait(dst[0][i], p[0], p[1])
 

@@ -31,8 +31,8 @@ from __future__ import annotations
 
 import functools
 
-import numba
 
+from pnd.jit import njit
 from pnd.edges.base import positive
 from pnd.errors import GraphError
 from pnd.solver.loops import difference
@@ -56,7 +56,7 @@ def _force_pair(kname, dim, pressure, visc, continuity):
 
     # src/dst = (m, rho, p, v); p = (h, visc coefficient, b h^2, approach_only, 1/h, C of the kernel gradient);
     # acc = (f[, drho]).  One division per pair, 1/(rho_i rho_j), shared by the pressure and Morris terms.
-    @numba.njit(inline="always")
+    @njit(inline="always")
     def terms(i, j, d, dv, r, src, dst, p):
         """(F, v_ij . x_ij, s, cv): f_i += s x_ij + cv v_ij and drho_i += m_j (v_ij . x_ij) F."""
         F = fg(r, p[4], p[5])
@@ -79,7 +79,7 @@ def _force_pair(kname, dim, pressure, visc, continuity):
                 cv = p[1] * mm * q * F
         return F, vr, s, cv
 
-    @numba.njit(inline="always")
+    @njit(inline="always")
     def pair(i, j, e, d, r, src, dst, ef, p, acc):
         if r > 0.0:
             dv = vdiff(dst[3], src[3], i, j)
@@ -93,7 +93,7 @@ def _force_pair(kname, dim, pressure, visc, continuity):
 
     # Newton form (one set with itself: src and dst are the same arrays): the pair's force is
     # antisymmetric, its density rate symmetric with the other end's mass
-    @numba.njit(inline="always")
+    @njit(inline="always")
     def pair_newton(i, j, e, d, r, src, dst, ef, p, acc):
         if r > 0.0:
             dv = vdiff(dst[3], src[3], i, j)
@@ -324,7 +324,7 @@ def _solid_pair(kname, dim, visc):
     D = dim
 
     # src/dst = (m, v); p = (h, coefficient, b h^2, 1/h, C of the kernel gradient)
-    @numba.njit(inline="always")
+    @njit(inline="always")
     def pair(i, j, e, d, r, src, dst, ef, p, acc):
         if r > 0.0:
             F = fg(r, p[3], p[4])

@@ -36,6 +36,7 @@ import math
 
 import numba
 
+from pnd.jit import njit
 from pnd.errors import GraphError
 
 KERNELS = ("lucy", "cubic", "wendland")
@@ -74,7 +75,7 @@ def _kernel(name: str, dim: int):
     d = dim
 
     if name == "lucy":
-        @numba.njit(inline="always")
+        @njit(inline="always")
         def w(r, h):
             if r >= h:
                 return 0.0
@@ -82,7 +83,7 @@ def _kernel(name: str, dim: int):
             a = 1.0 - u
             return c1 / h ** d * (1.0 + 3.0 * u) * a * a * a
 
-        @numba.njit(inline="always")
+        @njit(inline="always")
         def dwdr(r, h):
             if r >= h:
                 return 0.0
@@ -92,7 +93,7 @@ def _kernel(name: str, dim: int):
 
 
     elif name == "cubic":
-        @numba.njit(inline="always")
+        @njit(inline="always")
         def w(r, h):
             if r >= h:
                 return 0.0
@@ -104,7 +105,7 @@ def _kernel(name: str, dim: int):
                 s -= 4.0 * b * b * b
             return 0.25 * c1 / h ** d * s
 
-        @numba.njit(inline="always")
+        @njit(inline="always")
         def dwdr(r, h):
             if r >= h:
                 return 0.0
@@ -119,7 +120,7 @@ def _kernel(name: str, dim: int):
 
     else:
         if dim == 1:
-            @numba.njit(inline="always")
+            @njit(inline="always")
             def w(r, h):
                 if r >= h:
                     return 0.0
@@ -127,7 +128,7 @@ def _kernel(name: str, dim: int):
                 a = 1.0 - u
                 return c1 / h * (1.0 + 3.0 * u) * a * a * a
 
-            @numba.njit(inline="always")
+            @njit(inline="always")
             def dwdr(r, h):
                 if r >= h:
                     return 0.0
@@ -136,7 +137,7 @@ def _kernel(name: str, dim: int):
                 return -12.0 * c1 / (h * h) * u * a * a
 
         else:
-            @numba.njit(inline="always")
+            @njit(inline="always")
             def w(r, h):
                 if r >= h:
                     return 0.0
@@ -144,7 +145,7 @@ def _kernel(name: str, dim: int):
                 a = 1.0 - u
                 return c1 / h ** d * (1.0 + 4.0 * u) * a * a * a * a
 
-            @numba.njit(inline="always")
+            @njit(inline="always")
             def dwdr(r, h):
                 if r >= h:
                     return 0.0
@@ -177,7 +178,7 @@ def _gradient_factor(name: str, dim: int):
     fgs, K = _scaled_gradient(name, dim)
     d2 = dim + 2
 
-    @numba.njit(inline="always")
+    @njit(inline="always")
     def fgrad(r, h):
         return fgs(r, 1.0 / h, K / h ** d2)
 
@@ -190,7 +191,7 @@ def _scaled_gradient(name: str, dim: int):
     if name == "lucy" or (name == "wendland" and dim == 1):
         K = -12.0 * c1
 
-        @numba.njit(inline="always")
+        @njit(inline="always")
         def fgs(r, ih, C):
             u = r * ih
             if u >= 1.0:
@@ -200,7 +201,7 @@ def _scaled_gradient(name: str, dim: int):
     elif name == "cubic":
         K = c1
 
-        @numba.njit(inline="always")
+        @njit(inline="always")
         def fgs(r, ih, C):
             q = 2.0 * r * ih
             if q >= 2.0:
@@ -212,7 +213,7 @@ def _scaled_gradient(name: str, dim: int):
     else:
         K = -20.0 * c1
 
-        @numba.njit(inline="always")
+        @njit(inline="always")
         def fgs(r, ih, C):
             u = r * ih
             if u >= 1.0:

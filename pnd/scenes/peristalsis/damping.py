@@ -13,12 +13,12 @@ damping of the ring's breathing mode (see ``docs/paper-parameters.md``).
 """
 from __future__ import annotations
 
-import numba
 
+from pnd.jit import njit
 from pnd.edges.base import EdgeKind, positive
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _dash_scale(vd, vs, i, j, d, r, p):
     """``-c ((v_i - v_j) . d) / r^2`` (N/m): times the separation ``d``, the force on end ``i``."""
     vr = 0.0
@@ -27,7 +27,7 @@ def _dash_scale(vd, vs, i, j, d, r, p):
     return -p[0] * vr / (r * r)
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _dash_pair(i, j, e, d, r, src, dst, ef, p, acc):
     if r > 0.0:
         s = _dash_scale(dst[0], src[0], i, j, d, r, p)
@@ -36,7 +36,7 @@ def _dash_pair(i, j, e, d, r, src, dst, ef, p, acc):
             f[i, c] += s * d[c]
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _dash_newton(i, j, e, d, r, src, dst, ef, p, acc):
     # one set with itself, each bond once: the same force along the bond, opposite on the other end
     if r > 0.0:

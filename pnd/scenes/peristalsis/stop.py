@@ -17,12 +17,12 @@ from __future__ import annotations
 
 import math
 
-import numba
 
+from pnd.jit import njit
 from pnd.edges.base import EdgeKind, positive
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _stop_node(i, e, dst, ef, p, acc, L, per):
     x = dst[0]
     dim = x.shape[1]
@@ -37,7 +37,7 @@ def _stop_node(i, e, dst, ef, p, acc, L, per):
             f[i, c] += s * x[i, c]
 
 
-@numba.njit(inline="always")
+@njit(inline="always")
 def _stop_energy(i, e, dst, ef, p, acc, L, per):
     x = dst[0]
     q2 = 0.0
