@@ -13,7 +13,7 @@ default's time to one thread's (the issue's target: at most 1.25 under load).
 Builds: a fresh process builds the scene and runs its first tick, once with an empty kernel cache
 (``build_s``) and once more with the cache the first left (``build_cached_s``).  Both are the time
 from the call that builds the scene to the end of its first tick; the process's imports (numba,
-torch where the scene has a network) are timed apart (``import_s``).
+pnd, torch) are timed apart (``import_s``).
 """
 from __future__ import annotations
 
@@ -107,11 +107,13 @@ _CHILD = r"""
 import json, sys, time
 t0 = time.perf_counter()
 sys.path[:0] = [{here!r}, {root!r}]
-import numba, pnd, bench_load
-if {net!r}:
-    import torch
+import numba, pnd, bench_load, bench_sph, scenes
+try:
+    import torch  # the tubes' network: an import, timed apart from the build
+except ImportError:
+    pass
 t1 = time.perf_counter()
-sim = bench_load.build({name!r})
+sim = eval({expr!r})
 sim.run(1)
 t2 = time.perf_counter()
 print(json.dumps({{"import_s": t1 - t0, "build_s": t2 - t1}}))
@@ -119,11 +121,13 @@ print(json.dumps({{"import_s": t1 - t0, "build_s": t2 - t1}}))
 
 
 def build_times(name: str, cache_dir: str | None = None) -> dict:
-    """``build_s`` (empty cache) and ``build_cached_s`` (the cache the first build left), each in a fresh process."""
+    """``build_s`` (empty cache) and ``build_cached_s`` (the cache the first build left), each in a
+    fresh process; ``name`` is a scene of :func:`build` or an expression giving a Simulation."""
     own = cache_dir is None
     cache_dir = cache_dir or tempfile.mkdtemp(prefix="pnd-kernels-")
     env = dict(os.environ, PND_CACHE_DIR=cache_dir, PND_QUIET="1")
-    code = _CHILD.format(here=str(HERE), root=str(HERE.parent), name=name, net=not name.startswith("box"))
+    expr = name if "(" in name else f"bench_load.build({name!r})"
+    code = _CHILD.format(here=str(HERE), root=str(HERE.parent), expr=expr)
     out = []
     for _ in range(2):
         r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
@@ -134,7 +138,7 @@ def build_times(name: str, cache_dir: str | None = None) -> dict:
         shutil.rmtree(cache_dir, ignore_errors=True)
     res = {"build_s": round(out[0]["build_s"], 2), "build_cached_s": round(out[1]["build_s"], 2),
            "import_s": round(out[1]["import_s"], 2)}
-    print(f"{LABELS.get(name, name):<26} build: cold {res['build_s']:.1f} s, cached {res['build_cached_s']:.2f} s "
+    print(f"{LABELS.get(name, name)[:40]:<26} build: cold {res['build_s']:.1f} s, cached {res['build_cached_s']:.2f} s "
           f"(imports {res['import_s']:.2f} s)", flush=True)
     return res
 

@@ -43,6 +43,8 @@ def main(argv=None):
         steps = max(5, int(2e6 / n ** 3))
         deck = decks.sph_box(size, density="continuity", steps=steps)
         sims = {t: bench_sph.box(n, "continuity", parallel=t > 1) for t in (1, 2)}
+        for t, sim in sims.items():
+            sim.threads = t  # fixed counts: the comparison is at 1 and at 2 threads
 
         def seconds(t):  # the box sits at rest on its lattice: no restore needed
             t0 = time.perf_counter()
@@ -60,6 +62,8 @@ def main(argv=None):
 
     def pnd_run(threads):
         set_threads(threads)  # the tube: sets of PARALLEL_THRESHOLD nodes and more use them
+        if not a.scene.startswith("box"):
+            scene.sim.threads = threads
         return seconds(threads) / steps * 1e6
 
     pnd_run(1), pnd_run(2)  # compile both paths

@@ -3,11 +3,17 @@
     python benchmarks/run.py            # every scene
     python benchmarks/run.py --quick    # the 15k SPH box and the tiny/laptop tubes (< 2 min)
     python benchmarks/run.py --only lattice network
+    python benchmarks/run.py --lammps --load  # + LAMMPS side by side, + 1 and 2 busy processes beside pnd
 
 Each row: scene, code (pnd or lammps), threads, n_particles, neighbours (mean
 per particle), particle_steps_per_s, us_per_tick, bytes_per_particle, and the
-time split of a tick.  Medians of repeated samples, measured in one run;
-compare ratios, not absolute numbers, across runs on noisy machines.
+time split of a tick, ``load`` (busy processes beside pnd: 0 in the fixed-thread rows),
+``build_s`` and ``build_cached_s`` (a fresh process building the scene and running its first
+tick with an empty kernel cache, and again with the cache the first left; ``bench_load.py``).
+``--load`` adds, for the 15k box and the laptop and paper tubes, rows at one thread, two and the
+default (``threads="auto"``) with 0, 1 and 2 busy processes (``threads`` is then ``"auto"`` in
+the default's rows).  Medians of repeated samples, measured in one run; compare ratios, not
+absolute numbers, across runs on noisy machines.
 """
 from __future__ import annotations
 
@@ -22,6 +28,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
+import bench_load  # noqa: E402
 import scenes  # noqa: E402
 from timing import median_time, set_threads  # noqa: E402
 
@@ -41,6 +48,7 @@ def machine():
 def time_sim(scene, sim, threads, ticks, n_particles=None, extra=None):
     from pnd.solver.profile import memory_bytes, profile
 
+    sim.threads = threads  # a fixed count: the row measures it (the default adapts, see --load)
     sim.run(3)  # compile and settle
     t = median_time(lambda: sim.run(ticks), repeat=5)
     per_tick = t / ticks
@@ -55,7 +63,7 @@ def time_sim(scene, sim, threads, ticks, n_particles=None, extra=None):
         "scene": scene, "code": "pnd", "threads": threads, "n_particles": n, "neighbours": round(neigh, 2),
         "particle_steps_per_s": n / per_tick if n else None, "ticks_per_s": 1.0 / per_tick,
         "us_per_tick": per_tick * 1e6, "bytes_per_particle": memory_bytes(sim) / max(1, n),
-        "split_us": {k: round(v * 1e6, 2) for k, v in split.items()},
+        "split_us": {k: round(v * 1e6, 2) for k, v in split.items()}, "load": 0,
     }
     if extra:
         row.update(extra)
@@ -83,6 +91,16 @@ def bench_small(threads):
     sim = scenes.small_scene()
     return [time_sim("100-particle scene", sim, threads, ticks=2000)]
 
+
+#: what a fresh process builds to time a case's build (``bench_load.build_times``): an expression
+#: evaluated with ``scenes``, ``bench_sph`` and ``bench_load`` imported
+BUILD = {
+    "lattice": "scenes.bonded_lattice()", "membrane": "scenes.membrane()", "network": "scenes.network_alone()",
+    "small": "scenes.small_scene()",
+    **{f"sph{k}": f"bench_sph.box(bench_sph.SIZES[{k!r}], 'continuity')" for k in ("2k", "15k", "60k", "250k")},
+    **{f"sph{k}_sum": f"bench_sph.box(bench_sph.SIZES[{k!r}], 'summation')" for k in ("15k", "60k")},
+    **{f"tube_{p}": f"bench_load.build({p!r})" for p in ("tiny", "laptop", "paper")},
+}
 
 CASES = {"lattice": bench_lattice, "membrane": bench_membrane, "network": bench_network, "small": bench_small}
 QUICK = ["sph15k", "tube_tiny", "tube_laptop"]
@@ -133,6 +151,8 @@ def main(argv=None):
     ap.add_argument("--threads", nargs="*", type=int, default=[1, 2], help="thread counts (default 1 2)")
     ap.add_argument("--lammps", action="store_true", help="also run LAMMPS side by side (needs the lammps package)")
     ap.add_argument("--out", default=str(HERE / "latest.json"), help="where to write the rows (default benchmarks/latest.json)")
+    ap.add_argument("--load", action="store_true", help="also time the default against fixed threads with 1 and 2 busy processes")
+    ap.add_argument("--no-build", action="store_true", help="skip the cold and cached build timings (fresh processes)")
     args = ap.parse_args(argv)
     register_optional()
     names = args.only or (QUICK if args.quick else list(CASES))
@@ -142,12 +162,18 @@ def main(argv=None):
     rows = []
     t0 = time.time()
     for name in names:
+        builds = {} if args.no_build or name not in BUILD else bench_load.build_times(BUILD[name])
         for th in args.threads:
             got = set_threads(th)
             for r in CASES[name](got):
+                r.update(builds)
                 rows.append(r)
                 print_table([r])
                 sys.stdout.flush()
+    if args.load:
+        set_threads(max(args.threads))
+        for scene in bench_load.SCENES:
+            rows += bench_load.loaded_rows(scene)
     if args.lammps:
         try:
             import bench_lammps

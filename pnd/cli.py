@@ -114,6 +114,21 @@ def cmd_validate(args) -> int:
     return 0
 
 
+def cmd_cache(args) -> int:
+    """``pnd cache [--clear]``: where compiled kernels are kept (``PND_CACHE_DIR``), how many, how large."""
+    from pnd import jit
+
+    if args.clear:
+        print(f"removed {jit.clear_cache()} compiled kernels")
+    info = jit.cache_info()
+    if info["dir"] is None:
+        print("kernel cache: off (PND_CACHE_DIR=off)")
+    else:
+        print(f"kernel cache: {info['dir']}: {info['files']} compiled kernels, {info['bytes'] / 1e6:.1f} MB "
+              f"(set PND_CACHE_DIR to move it, PND_CACHE_DIR=off to turn it off; removing it is always safe)")
+    return 0
+
+
 def version() -> str:
     """``pnd <version> (python <version>, numpy, numba)``: what ``pnd --version`` prints."""
     import platform
@@ -147,6 +162,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--list", action="store_true", help="list the cases")
     p.add_argument("rest", nargs=argparse.REMAINDER, help="options passed to the case")
     p.set_defaults(fn=cmd_validate)
+    p = sub.add_parser("cache", help="where compiled kernels are kept, how many; --clear removes them")
+    p.add_argument("--clear", action="store_true", help="remove every compiled kernel")
+    p.set_defaults(fn=cmd_cache)
     for name in FLAGSHIP:
         sub.add_parser(name, help=f"flagship: {name} (see 'pnd {name} --help')", add_help=False)
     args = ap.parse_args(argv)

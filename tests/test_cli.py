@@ -7,8 +7,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def pnd(*args):
+def pnd(*args, **env_extra):
     env = {k: v for k, v in os.environ.items() if k != "PND_QUIET"}  # tests/conftest.py sets it for the others
+    env.update(env_extra)
     return subprocess.run([sys.executable, "-m", "pnd.cli", *args], capture_output=True, text=True, timeout=300, cwd=ROOT,
                           env=env)
 
@@ -23,7 +24,8 @@ def test_info_prints_plan_counts_and_stable_dt(tmp_path):
         "    g.connect(p, 'b', p, pnd.Hooke(k=3.0), pairs=[[0, 1]])\n"
         "    return pnd.Simulation(g, dt=1e-3)\n"
     )
-    out = pnd("info", str(f))
+    kernels = str(tmp_path / "kernels")  # an empty kernel cache: this process compiles
+    out = pnd("info", str(f), PND_CACHE_DIR=kernels)
     assert out.returncode == 0, out.stderr
     assert "Plan: dt = 0.001 s" in out.stdout and "hooke" in out.stdout
     # stable dt of the dimer: 0.5 * 2 / sqrt(2k/m) = 0.57735 s
@@ -31,11 +33,26 @@ def test_info_prints_plan_counts_and_stable_dt(tmp_path):
     assert "nodes: 2 in 1 sets" in out.stdout
     # a fresh process compiles the kernels: one line says so before the wait, one when it ends
     err = out.stderr.splitlines()
-    assert err[0] == "pnd: compiling kernels for the scene of p (2) (once per process, 30-90 s)..."
+    assert err[0].startswith("pnd: compiling kernels for the scene of p (2) (once per machine, 30-90 s;")
     assert err[-1].startswith("pnd: compiled ") and err[-1].endswith(" s")
     quiet = subprocess.run([sys.executable, "-m", "pnd.cli", "info", str(f)], capture_output=True, text=True,
-                           timeout=300, cwd=ROOT, env={**os.environ, "PND_QUIET": "1"})
+                           timeout=300, cwd=ROOT, env={**os.environ, "PND_QUIET": "1", "PND_CACHE_DIR": "off"})
     assert quiet.returncode == 0 and "compiling" not in quiet.stderr and quiet.stdout == out.stdout
+    # the next process finds every kernel in the cache: nothing compiles, nothing is announced
+    again = pnd("info", str(f), PND_CACHE_DIR=kernels)
+    assert again.returncode == 0 and "compiling" not in again.stderr and again.stdout == out.stdout
+
+
+def test_cache_command_reports_and_clears(tmp_path):
+    kernels = tmp_path / "k"
+    pnd("info", str(ROOT / "examples" / "quickstart.py"), PND_CACHE_DIR=str(kernels), PND_QUIET="1")
+    n = len(list(kernels.rglob("*.nbc")))
+    assert n > 0
+    out = pnd("cache", PND_CACHE_DIR=str(kernels))
+    assert out.returncode == 0 and f"{n} compiled kernels" in out.stdout and str(kernels) in out.stdout
+    cleared = pnd("cache", "--clear", PND_CACHE_DIR=str(kernels))
+    assert f"removed {n} compiled kernels" in cleared.stdout and not list(kernels.rglob("*.nbc"))
+    assert "off" in pnd("cache", PND_CACHE_DIR="off").stdout
 
 
 def test_info_refuses_unknown_scene_with_one_line():

@@ -1,13 +1,15 @@
 """A line on stderr, then a progress bar, while numba compiles a scene's kernels.
 
 pnd compiles its kernels when a :class:`pnd.solver.simulation.Simulation` is
-built (the first neighbour lists and forces call them) and nothing is cached
-on disk, so every new process spends tens of seconds there; without a word
-that looks like a hang.  :func:`compile_notice` listens to numba's compile
-events: at the first one it prints ``pnd: compiling kernels for ...``, and a
-tqdm bar (shown after 2 s) counts the compiled functions.  Nothing is printed
-when nothing compiles (the kernels are compiled already in this process) or
-when the environment variable ``PND_QUIET`` is set to a non-empty value.
+built (the first neighbour lists and forces call them).  They are kept on disk
+(:mod:`pnd.jit`), so only the first build of a scene on a machine, or the first
+after pnd or one of the scene's kinds changed, spends tens of seconds there;
+without a word that looks like a hang.  :func:`compile_notice` listens to
+numba's compile events (a kernel loaded from the cache sends none): at the
+first one it prints ``pnd: compiling kernels for ...``, and a tqdm bar (shown
+after 2 s) counts the compiled functions.  Nothing is printed when nothing
+compiles, or when the environment variable ``PND_QUIET`` is set to a non-empty
+value.
 """
 from __future__ import annotations
 
@@ -32,7 +34,7 @@ def _listener_class() -> Any:
         def on_start(self, ev: Any) -> None:
             if not self.started:
                 self.started = True
-                print(f"pnd: compiling kernels for {self.label} (once per process, {TYPICAL_S})...",
+                print(f"pnd: compiling kernels for {self.label} (once per machine, {TYPICAL_S}; kept in the kernel cache, see `pnd cache`)...",
                       file=sys.stderr, flush=True)
                 from tqdm.auto import tqdm
 
