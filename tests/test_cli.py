@@ -14,16 +14,19 @@ def pnd(*args, **env_extra):
                           env=env)
 
 
+DIMER = (
+    "import numpy as np, pnd\n"
+    "def build():\n"
+    "    g = pnd.Graph(dim=1)\n"
+    "    p = g.add_nodes('p', pnd.Solid, x=[[0.0], [1.0]], m=2.0)\n"
+    "    g.connect(p, 'b', p, pnd.Hooke(k=3.0), pairs=[[0, 1]])\n"
+    "    return pnd.Simulation(g, dt=1e-3)\n"
+)
+
+
 def test_info_prints_plan_counts_and_stable_dt(tmp_path):
     f = tmp_path / "scene.py"
-    f.write_text(
-        "import numpy as np, pnd\n"
-        "def build():\n"
-        "    g = pnd.Graph(dim=1)\n"
-        "    p = g.add_nodes('p', pnd.Solid, x=[[0.0], [1.0]], m=2.0)\n"
-        "    g.connect(p, 'b', p, pnd.Hooke(k=3.0), pairs=[[0, 1]])\n"
-        "    return pnd.Simulation(g, dt=1e-3)\n"
-    )
+    f.write_text(DIMER)
     kernels = str(tmp_path / "kernels")  # an empty kernel cache: this process compiles
     out = pnd("info", str(f), PND_CACHE_DIR=kernels)
     assert out.returncode == 0, out.stderr
@@ -45,7 +48,8 @@ def test_info_prints_plan_counts_and_stable_dt(tmp_path):
 
 def test_cache_command_reports_and_clears(tmp_path):
     kernels = tmp_path / "k"
-    pnd("info", str(ROOT / "examples" / "quickstart.py"), PND_CACHE_DIR=str(kernels), PND_QUIET="1")
+    (tmp_path / "scene.py").write_text(DIMER)
+    pnd("info", str(tmp_path / "scene.py"), PND_CACHE_DIR=str(kernels), PND_QUIET="1")
     n = len(list(kernels.rglob("*.nbc")))
     assert n > 0
     out = pnd("cache", PND_CACHE_DIR=str(kernels))
