@@ -19,8 +19,9 @@ Spaces
 
 One step = one action = ``ticks_per_action`` physics ticks (``dT`` of
 simulated time; 1 s in the paper, 0.5 s in ``tiny``), exactly as
-:func:`pnd.learn.trainer.run_episode` runs it: the action's gates are set at
-the neuron tick that opens the step.
+:func:`pnd.scenes.peristalsis.training.run_episode` runs it: the same
+:class:`pnd.learn.control.NeuronController` sets the action's gates at the
+neuron tick that opens the step.
 
 Reward
 ------
@@ -138,8 +139,9 @@ class PeristalsisEnv(gym.Env):
         sim = scene.sim
         if getattr(sim, "guards", None) is not None:
             sim.guards.on_failure = "event"  # a failed guard ends the run with an event, not an exception
-        self._pending = None
-        self._hook = sim.add_hook(self._neuron_hook, at="neuron", name="gym-action")
+        from pnd.scenes.peristalsis.training import controller
+
+        self._control = controller(scene, name="gym-action").install()
         self._start = scene.rest
         self._end_state = None
         self._needs_reset = True
@@ -147,12 +149,6 @@ class PeristalsisEnv(gym.Env):
         self._ep = None
 
     # -- internals -------------------------------------------------------------------
-    def _neuron_hook(self, _sim):
-        """Set the pending action's gates at the neuron tick (what the trainer's agent hook does)."""
-        if self._pending is not None:
-            self.scene.apply(self._pending)
-            self._pending = None
-
     def _obs(self):
         return np.asarray(self.scene.gates(), dtype=np.float32)
 
@@ -215,7 +211,7 @@ class PeristalsisEnv(gym.Env):
             scene.fluid["v"][...] += noise * self.np_random.standard_normal(scene.fluid["v"].shape)
             scene.sim.refresh()
         scene.sim.stopped = False
-        self._pending = None
+        self._control.pending = None
         x = scene.com()
         self._ep = {"x_start": x, "x": x, "total_dx": 0.0, "onsets": 0, "swept": 0.0, "steps": 0,
                     "leaked": scene.leaked(), "leaked_max": scene.leaked()}
@@ -235,14 +231,14 @@ class PeristalsisEnv(gym.Env):
         g0 = scene.gates()
         n_events = len(sim.events)
         event = ""
-        self._pending = action
+        self._control.pending = action
         try:
             sim.run(p.ticks_per_action)
         except (RunError, StabilityError, FloatingPointError) as e:
             # numerical failure (a guard in raise mode, non-finite positions in the neighbour search, adaptive
             # sub-stepping refused): the episode ends; reset() restores a clean state
             event = f"{type(e).__name__}: {str(e).splitlines()[0]}"
-        self._pending = None
+        self._control.pending = None
         if not event and (sim.stopped or len(sim.events) > n_events):
             ev = sim.events[-1] if sim.events else None
             event = ev.message if ev is not None else "the simulation stopped (guard event)"
@@ -298,7 +294,7 @@ class PeristalsisEnv(gym.Env):
             return
         self._closed = True
         try:
-            self.scene.sim.remove_hook(self._hook)
+            self._control.remove()
         except Exception:
             pass
 

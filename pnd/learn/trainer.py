@@ -1,26 +1,26 @@
-"""Deep Q-learning of a pnd scene whose network is part of the graph (the peristalsis flagship).
+"""Deep Q-learning of a pnd scene whose network is part of the graph: the generic training loop.
 
-One episode is ``actions`` neuron ticks of the scene's ``Simulation``:
+The trainer knows nothing of any particular scene.  It trains a *task*
+(:class:`pnd.learn.task.Task`): an object that holds the graph's network
+(``task.network``, the torch module the scheduler runs at every neuron tick),
+its number of actions and observation size, a start state, and runs one
+episode under a policy (``task.episode(policy, start, learn)``).  Inside an
+episode the task's :class:`pnd.learn.control.NeuronController` asks the
+policy for an action at every neuron tick, with the Q-values the forward
+pass just left in the graph; after the physics of the action the task calls
+``learn(obs, action, reward, next_obs)``, which stores the transition and
+takes a gradient step on the *same* parameters the graph runs (no copies).
 
-1. at every neuron tick the scheduler's forward pass leaves the Q-values in
-   the output neurons (the motor duals' ``a``); the agent's ``neuron`` hook
-   reads them with the sensor input (which sections contract now), picks an
-   action epsilon-greedily and sets the membrane gates;
-2. the physics runs for ``dT``; the reward is the displacement of the fluid's
-   centre of mass (scaled, see :mod:`pnd.scenes.peristalsis.reward`);
-3. ``agent.observe`` stores the transition and takes a gradient step on the
-   *same* parameters the graph runs (``sim.network``: no copies).
+Episodes start from ``task.rest`` or, for a task with ``continues = True``,
+from where the previous one ended; the start state is put back by the task
+at the start of every episode, so a resumed run repeats an uninterrupted one
+bit for bit.
 
-Episodes start from the rest state (``reset="rest"``, default) or from where
-the previous one ended (``"continue"``).  Either way the start state is put
-back with ``scene.restore`` at the start of every episode, so a resumed run
-repeats an uninterrupted one bit for bit.
-
-Outputs in ``out``: ``episodes.csv``, ``summary.json``, ``checkpoint.pt``
-(atomic, every ``checkpoint_every`` episodes and at the end), ``training.png``,
-and ``snapshots/q_net_EEEEEE.pt``: the network's weights before training
-(episode 0) and at every checkpoint, small files that ``render`` turns into
-the untrained, partly trained and trained videos.
+Outputs in ``out``: ``episodes.csv`` (the task's ``columns``),
+``summary.json``, ``checkpoint.pt`` (atomic, every ``checkpoint_every``
+episodes and at the end), ``training.png`` (:func:`pnd.viz.plots.training_curve`
+of the task's ``score``), and ``snapshots/q_net_EEEEEE.pt``: the network's
+weights before training (episode 0) and at every checkpoint.
 
 The run directory is locked for the life of a training and checked before
 it is used (:mod:`pnd.learn.rundir`).  The state at the end of the last
@@ -51,8 +51,6 @@ from pnd.learn.checkpoint import check_fits
 from pnd.learn.config import DQNConfig
 from pnd.learn.rundir import RunDir, RunDirError, open_run_dir
 
-CSV_COLUMNS = ("episode", "epsilon", "reward", "dimensionless_reward", "agent_return", "leaked", "contractions",
-               "swept_measured", "wave_speed_cm_s", "loss", "mae", "wall_s", "actions")
 CHECKPOINT = "checkpoint.pt"
 SNAPSHOTS = "snapshots"
 FORMAT_VERSION = 1
@@ -134,133 +132,37 @@ def _signals_ignored():
 
 
 # ------------------------------------------------------------------------------------------
-# one episode
-# ------------------------------------------------------------------------------------------
-def wave_speed(actions, n_sections: int, section_length: float, dT: float, action_space: str = "single") -> float:
-    """Mean speed (cm/s) at which the contraction moves along +x: the mean signed section step
-    per action (steps folded into [-n/2, n/2)), times section length / dT.  For a multi-section
-    action space the contracted sections' circular mean position is used."""
-    if len(actions) < 2:
-        return 0.0
-    n = n_sections
-    if action_space == "single":
-        pos = np.asarray(actions, dtype=float)
-    else:
-        ang = []
-        for a in actions:
-            bits = np.flatnonzero((int(a) >> np.arange(n)) & 1)
-            if bits.size == 0:
-                ang.append(np.nan)
-                continue
-            z = np.exp(2j * np.pi * bits / n).mean()
-            ang.append(np.angle(z) * n / (2 * np.pi) if abs(z) > 1e-9 else np.nan)
-        pos = np.asarray(ang)
-    d = np.diff(pos)
-    d = d[np.isfinite(d)]
-    if d.size == 0:
-        return 0.0
-    d = (d + n / 2) % n - n / 2
-    return float(d.mean() * section_length / dT * 100.0)
-
-
-def run_episode(scene, policy, start_state, learn=None, noise=None):
-    """Run one episode of ``scene.preset.actions`` actions from ``start_state``.
-
-    ``policy(obs, q) -> action`` is called in the neuron hook with the
-    sensor vector and the Q-values the graph just computed.  ``learn(obs,
-    action, reward, next_obs)`` (optional) is called after every action with
-    the agent reward.  ``noise`` (optional): a numpy Generator that adds a
-    1 mm/s random velocity to the fluid at the start (evaluation seeds).
-    Returns the episode's record (plain Python types) and the end state.
-    """
-    from pnd.scenes.peristalsis import reward as R
-
-    p = scene.preset
-    sim = scene.sim
-    scene.restore(start_state)
-    if noise is not None and scene.fluid is not None:
-        scene.fluid["v"][...] += 1e-3 * noise.standard_normal(scene.fluid["v"].shape)
-        sim.refresh()
-    rec = {}
-
-    def hook(_sim):
-        obs = scene.gates()
-        a = int(policy(obs, scene.q_values()))
-        scene.apply(a)
-        rec["obs"], rec["action"] = obs, a
-
-    h = sim.add_hook(hook, at="neuron", name="agent")
-    K = p.ticks_per_action
-    actions, rewards, dxs = [], [], []
-    leaked, onsets, swept_meas = 0, 0, 0.0
-    losses, maes = [], []
-    x_start = scene.com()
-    try:
-        for _ in range(p.actions):
-            x0 = scene.com()
-            v0 = scene.section_volumes()
-            g0 = scene.gates()
-            sim.run(K)
-            if sim.stopped:
-                ev = sim.events[-1] if sim.events else None
-                raise TrainingError(f"the physics stopped: {ev.message if ev else 'guard event'}")
-            x1 = scene.com()
-            dx = x1 - x0
-            r = R.agent_reward(dx, scene.fluid_volume, p.length, scene.section_volume)
-            nxt = scene.gates()
-            onsets += R.contraction_onsets(g0, nxt)
-            swept_meas += R.swept_volume(v0, scene.section_volumes())
-            leaked = max(leaked, scene.leaked())
-            actions.append(rec["action"])
-            rewards.append(r)
-            dxs.append(dx)
-            if learn is not None:
-                m = learn(rec["obs"], rec["action"], r, nxt)
-                if m:
-                    losses.append(m["loss"])
-                    maes.append(m["mae"])
-    finally:
-        sim.remove_hook(h)
-    total_dx = scene.com() - x_start
-    S = onsets * scene.stroke_volume
-    out = {
-        "reward": float(total_dx),
-        "dimensionless_reward": R.dimensionless_reward(total_dx, scene.fluid_volume, p.length, S),
-        "agent_return": float(np.sum(rewards)),
-        "leaked": int(leaked),
-        "contractions": int(onsets),
-        "swept_measured": float(swept_meas),
-        "wave_speed_cm_s": wave_speed(actions, p.n_sections, p.section_length, p.dT, p.action_space),
-        "loss": float(np.mean(losses)) if losses else float("nan"),
-        "mae": float(np.mean(maes)) if maes else float("nan"),
-        "actions": "-".join(str(a) for a in actions),
-        "dx_per_action": [float(v) for v in dxs],
-    }
-    return out, scene.capture()
-
-
-# ------------------------------------------------------------------------------------------
 # trainer
 # ------------------------------------------------------------------------------------------
 @dataclass
 class TrainOptions:
-    """What to train and where.
+    """How long to train and where (any scene).
 
-    preset: scene preset name; overrides: dict of preset parameters;
     episodes: total episodes to reach; seed: seeds the network's initial
     weights (torch) and the agent's numpy Generator; checkpoint_every:
-    episodes between checkpoints; out: output directory; progress: tqdm bar.
+    episodes between checkpoints; out: output directory; progress: tqdm bar;
+    updates_per_step: gradient steps per action; symmetry: train on the
+    task's ``augment`` transitions too.
     """
 
-    preset: str = "tiny"
-    overrides: dict | None = None
     episodes: int = 300
     seed: int = 0
     checkpoint_every: int = 50
-    out: str = "runs/tiny"
+    out: str = "runs/run"
     progress: bool = True
     updates_per_step: int = 1
     symmetry: bool = False
+
+
+def check_options(options) -> None:
+    """TrainingError unless episodes, updates_per_step and checkpoint_every are positive integers."""
+    if isinstance(options.episodes, bool) or not isinstance(options.episodes, (int, np.integer)) \
+            or options.episodes < 1:
+        raise TrainingError(f"episodes must be a positive integer, got {options.episodes!r}")
+    if options.updates_per_step < 1:
+        raise TrainingError(f"updates_per_step must be >= 1, got {options.updates_per_step!r}")
+    if options.checkpoint_every < 1:
+        raise TrainingError(f"checkpoint_every must be >= 1, got {options.checkpoint_every!r}")
 
 
 def _plain(v):
@@ -277,33 +179,32 @@ def _plain(v):
     return v
 
 
-class Trainer:
-    """Trains the scene's graph network with :class:`pnd.learn.DQNAgent` (see the module docstring)."""
+plain = _plain
 
-    def __init__(self, options: TrainOptions, dqn: DQNConfig | None = None, scene=None):
+
+class DQNTrainer:
+    """Trains a task's graph network with :class:`pnd.learn.DQNAgent` (see the module docstring).
+
+    ``task``: a :class:`pnd.learn.task.Task`; ``options``: :class:`TrainOptions` (or any object
+    with its attributes); ``dqn``: the agent's configuration (its seed is set to ``options.seed``).
+    """
+
+    def __init__(self, task, options, dqn: DQNConfig | None = None):
         import torch
 
         from pnd.learn.dqn import DQNAgent
         from pnd.learn.torch_setup import set_torch_threads
-        from pnd.scenes import peristalsis
 
+        check_options(options)
         self.opt = options
-        if isinstance(options.episodes, bool) or not isinstance(options.episodes, (int, np.integer)) \
-                or options.episodes < 1:
-            raise TrainingError(f"episodes must be a positive integer, got {options.episodes!r}")
-        if options.updates_per_step < 1:
-            raise TrainingError(f"updates_per_step must be >= 1, got {options.updates_per_step!r}")
-        if options.checkpoint_every < 1:
-            raise TrainingError(f"checkpoint_every must be >= 1, got {options.checkpoint_every!r}")
-        set_torch_threads(1)  # a 10-50-50-10 network: one intra-op thread is fastest (pnd.learn.torch_setup)
-        self.preset = peristalsis.get_preset(options.preset, **dict(options.overrides or {}))
+        self.task = task
+        set_torch_threads(1)  # networks of tens of neurons: one intra-op thread is fastest (pnd.learn.torch_setup)
         dqn = dqn if dqn is not None else DQNConfig()
         self.dqn = dqn if dqn.seed == int(options.seed) else dqn.replace(seed=int(options.seed))
-        self.scene = scene if scene is not None else peristalsis.Scene(self.preset, seed=options.seed)
         torch.manual_seed(int(options.seed))
-        self.agent = DQNAgent(self.scene.network, self.scene.n_actions, self.dqn, obs_dim=self.preset.n_sections,
-                              augment=self._rotations if options.symmetry else None)
-        self.start_state = self.scene.rest
+        augment = getattr(task, "augment", None) if options.symmetry else None
+        self.agent = DQNAgent(task.network, task.n_actions, self.dqn, obs_dim=task.obs_dim, augment=augment)
+        self.start_state = task.rest
         self.rows: list[dict] = []
         self.out = os.fspath(options.out)
         self.wall_s = 0.0
@@ -311,11 +212,11 @@ class Trainer:
 
     # -- identity ----------------------------------------------------------------------
     def fingerprint(self) -> dict:
-        """What must agree for a checkpoint to be resumed: scene preset, DQN config, seed, network."""
+        """What must agree for a checkpoint to be resumed: the task's own, DQN config, seed, network."""
         net = [[int(m.in_features), int(m.out_features)] for m in self.agent.q_net.modules()
                if m.__class__.__name__ == "Linear"]
-        return {"format": FORMAT_VERSION, "preset": _plain(self.preset.to_dict()), "dqn": _plain(self.dqn.to_dict()),
-                "seed": int(self.opt.seed), "network": net, "n_actions": int(self.scene.n_actions),
+        return {"format": FORMAT_VERSION, **_plain(self.task.fingerprint()), "dqn": _plain(self.dqn.to_dict()),
+                "seed": int(self.opt.seed), "network": net, "n_actions": int(self.task.n_actions),
                 "updates_per_step": int(self.opt.updates_per_step), "symmetry": bool(self.opt.symmetry)}
 
     # -- policy and learning -----------------------------------------------------------
@@ -326,18 +227,6 @@ class Trainer:
         if ag.rng.random() < ag.epsilon:
             return int(ag.rng.integers(ag.n_actions))
         return int(np.argmax(q))
-
-    def _shift_action(self, a, k):
-        n = self.preset.n_sections
-        if self.preset.action_space == "single":
-            return (a + k) % n
-        bits = (a >> np.arange(n)) & 1
-        return int(np.dot(np.roll(bits, k), 1 << np.arange(n)))
-
-    def _rotations(self, obs, action, next_obs):
-        """The tube is periodic: a transition shifted by k sections is as valid as the original."""
-        for k in range(1, self.preset.n_sections):
-            yield np.roll(obs, k), self._shift_action(action, k), np.roll(next_obs, k)
 
     def _learn(self, obs, action, reward, next_obs):
         ag = self.agent
@@ -396,7 +285,7 @@ class Trainer:
             if self.agent.target_net is not None:
                 check_fits(self.agent.target_net.state_dict(), st["agent"]["target_net"],
                            "the target network (agent.target_net)", path)
-            check_fits(self.scene.rest, st["scene_state"], "the scene state (scene_state)", path)
+            check_fits(self.task.rest, st["scene_state"], "the scene state (scene_state)", path)
             self.load_state_dict(st)
         except (KeyError, TypeError, ValueError, RuntimeError) as e:
             if isinstance(e, CheckpointError):
@@ -438,7 +327,7 @@ class Trainer:
         ``resume``: continue the run in ``out`` from its checkpoint.  ``force``: write into a
         non-empty directory that holds no pnd run.  ``run_dir``: the directory already locked by
         :func:`pnd.learn.rundir.open_run_dir` (the command line locks it before building the
-        scene); without it it is opened and locked here.  SIGINT/SIGTERM stop the training with
+        task); without it it is opened and locked here.  SIGINT/SIGTERM stop the training with
         :class:`TrainingInterrupted` once the last finished episode is written as the checkpoint.
         """
         own = run_dir is None
@@ -483,7 +372,7 @@ class Trainer:
         with open(os.path.join(self.out, "summary.json"), "w") as f:
             json.dump(summary, f, indent=2)
         try:
-            plot_training(self.rows, os.path.join(self.out, "training.png"), title=f"pnd peristalsis ({self.preset.name})")
+            self.plot(os.path.join(self.out, "training.png"))
         except Exception as exc:  # plotting must never lose a training run
             summary["plot_error"] = str(exc)
         return summary
@@ -494,7 +383,7 @@ class Trainer:
         if self.opt.progress:
             from tqdm.auto import tqdm
 
-            bar = tqdm(total=target, initial=min(len(self.rows), target), unit="ep", desc=f"train {self.preset.name}",
+            bar = tqdm(total=target, initial=min(len(self.rows), target), unit="ep", desc=f"train {self.task.name}",
                        dynamic_ncols=True)
         self._write_csv()
         if not self.rows:
@@ -505,7 +394,7 @@ class Trainer:
                 eps = self.agent.epsilon
                 t0 = time.perf_counter()
                 try:
-                    rec, end = run_episode(self.scene, self._policy, self.start_state, learn=self._learn)
+                    rec, end = self.task.episode(self._policy, self.start_state, self._learn)
                 except Exception as exc:
                     from pnd.errors import PndError
 
@@ -516,14 +405,14 @@ class Trainer:
                 dt = time.perf_counter() - t0
                 self.wall_s += dt
                 self.agent.end_episode()
-                if self.preset.reset == "continue":
+                if getattr(self.task, "continues", False):
                     self.start_state = end
-                row = {"episode": e, "epsilon": eps, **{k: rec[k] for k in CSV_COLUMNS if k in rec}, "wall_s": dt}
+                row = {"episode": e, "epsilon": eps, **{k: rec[k] for k in self.task.columns if k in rec}, "wall_s": dt}
                 self.rows.append(_plain(row))
                 self._append_csv(row)
                 self._good = self._keep()
                 if bar is not None:
-                    bar.set_postfix_str(f"eps={eps:.2f} r={rec['reward'] * 1e3:+.1f}mm D={rec['dimensionless_reward']:+.2f}")
+                    bar.set_postfix_str(f"eps={eps:.2f} {self._progress(rec)}")
                     bar.update(1)
                 if len(self.rows) % self.opt.checkpoint_every == 0 or len(self.rows) == target:
                     self.save(self._good)
@@ -533,17 +422,39 @@ class Trainer:
         if not self.rows or len(self.rows) % self.opt.checkpoint_every:
             self.save(self._good)
 
+    def _progress(self, rec) -> str:
+        show = getattr(self.task, "progress", None)
+        return show(rec) if show is not None else f"{self.task.score}={rec[self.task.score]:+.3g}"
+
+    def plot(self, path) -> str:
+        """The score per episode, its moving average and epsilon (:func:`pnd.viz.plots.training_curve`)."""
+        from pnd.viz.plots import training_curve
+
+        k = self.task.score
+        cols = {"episode": [r["episode"] for r in self.rows], k: [r[k] for r in self.rows],
+                "epsilon": [r["epsilon"] for r in self.rows]}
+        n = len(self.rows)
+        return training_curve(cols, path, window=max(5, n // 20), reward=k, epsilon="epsilon", x="episode",
+                              title=getattr(self.task, "title", f"pnd {self.task.name}"),
+                              ylabel=getattr(self.task, "score_label", None))
+
     def summary(self) -> dict:
-        D = np.array([r["dimensionless_reward"] for r in self.rows]) if self.rows else np.zeros(0)
+        """Episodes, wall time, the last tenth's and the best mean ``task.score``, the fingerprint, and the
+        task's own entries (``task.summary(rows)``, when it has one)."""
+        k = self.task.score
+        D = np.array([r[k] for r in self.rows]) if self.rows else np.zeros(0)
         w = min(len(D), max(1, len(D) // 10))
+        own = getattr(self.task, "summary", None)
+        extra = _plain(own(self.rows)) if own is not None else {}
         return {
-            "preset": self.preset.name, "episodes": len(self.rows), "seed": int(self.opt.seed),
-            "scene": _plain(self.scene.describe()), "dqn": _plain(self.dqn.to_dict()),
+            **{kk: v for kk, v in extra.items() if kk in ("preset", "name")},
+            "episodes": len(self.rows), "seed": int(self.opt.seed),
+            **{kk: v for kk, v in extra.items() if kk not in ("preset", "name")},
+            "dqn": _plain(self.dqn.to_dict()),
             "epsilon_final": float(self.agent.epsilon), "grad_steps": int(self.agent.grad_steps),
             "wall_s": float(self.wall_s), "s_per_episode": float(self.wall_s / max(1, len(self.rows))),
-            "dimensionless_reward_last": float(D[-w:].mean()) if D.size else None,
-            "dimensionless_reward_best": float(D.max()) if D.size else None,
-            "leaked_max": int(max((r["leaked"] for r in self.rows), default=0)),
+            f"{k}_last": float(D[-w:].mean()) if D.size else None,
+            f"{k}_best": float(D.max()) if D.size else None,
             "fingerprint": self.fingerprint(),
         }
 
@@ -555,7 +466,7 @@ class Trainer:
         """(Re)write the CSV from the in-memory history (after a resume it matches the checkpoint)."""
         tmp = self._csv_path() + ".tmp"
         with open(tmp, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=CSV_COLUMNS, extrasaction="ignore")
+            w = csv.DictWriter(f, fieldnames=self.task.columns, extrasaction="ignore")
             w.writeheader()
             for r in (self.rows if rows is None else rows):
                 w.writerow(r)
@@ -563,50 +474,7 @@ class Trainer:
 
     def _append_csv(self, row):
         with open(self._csv_path(), "a", newline="") as f:
-            csv.DictWriter(f, fieldnames=CSV_COLUMNS, extrasaction="ignore").writerow(_plain(row))
-
-
-def moving_average(y, w):
-    y = np.asarray(y, dtype=float)
-    if y.size == 0:
-        return y
-    w = max(1, min(int(w), y.size))
-    c = np.cumsum(np.insert(y, 0, 0.0))
-    out = np.empty_like(y)
-    for i in range(y.size):
-        lo = max(0, i - w + 1)
-        out[i] = (c[i + 1] - c[lo]) / (i + 1 - lo)
-    return out
-
-
-def plot_training(rows, path, title="training"):
-    """Fig. 3 of the paper: dimensionless cumulative reward per episode, its moving average, epsilon."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    ep = np.array([r["episode"] for r in rows])
-    D = np.array([r["dimensionless_reward"] for r in rows])
-    eps = np.array([r["epsilon"] for r in rows])
-    fig, ax = plt.subplots(figsize=(7, 4))
-    ax.plot(ep, D, ".", ms=3, alpha=0.4, color="tab:blue", label="episode")
-    if D.size:
-        ax.plot(ep, moving_average(D, max(5, D.size // 20)), "-", color="tab:blue", lw=2, label="moving average")
-    ax.axhline(0, color="k", lw=0.5)
-    ax.set_xlabel("episode")
-    ax.set_ylabel("dimensionless cumulative reward")
-    ax2 = ax.twinx()
-    ax2.plot(ep, eps, "--", color="tab:red", lw=1, label="epsilon")
-    ax2.set_ylabel("epsilon (exploration)", color="tab:red")
-    ax2.set_ylim(0, 1.05)
-    ax.set_title(title)
-    ax.legend(loc="upper left", fontsize=8)
-    fig.tight_layout()
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=120)
-    plt.close(fig)
-    os.replace(tmp, path)
+            csv.DictWriter(f, fieldnames=self.task.columns, extrasaction="ignore").writerow(_plain(row))
 
 
 def read_run_fingerprint(out: str) -> dict:
@@ -614,5 +482,21 @@ def read_run_fingerprint(out: str) -> dict:
     return read_fingerprint(os.path.join(out, CHECKPOINT))
 
 
-__all__ = ["Trainer", "TrainOptions", "TrainingError", "TrainingInterrupted", "run_episode", "wave_speed", "plot_training",
-           "moving_average", "read_run_fingerprint", "CSV_COLUMNS"]
+# Names that moved to the peristalsis scene (pnd.scenes.peristalsis.training / .evaluation); resolved on
+# first use so that importing pnd.learn never imports a scene.  Deprecated: import them from there.
+_MOVED = {"Trainer": "training", "run_episode": "training", "wave_speed": "training", "CSV_COLUMNS": "training"}
+
+
+def __getattr__(name):
+    if name in _MOVED:
+        import importlib
+        import warnings
+
+        mod = f"pnd.scenes.peristalsis.{_MOVED[name]}"
+        warnings.warn(f"pnd.learn.trainer.{name} moved to {mod}.{name}", DeprecationWarning, stacklevel=2)
+        return getattr(importlib.import_module(mod), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+__all__ = ["DQNTrainer", "TrainOptions", "TrainingError", "TrainingInterrupted", "check_options", "list_snapshots",
+           "load_snapshot", "snapshot_path", "read_run_fingerprint", "CHECKPOINT"]

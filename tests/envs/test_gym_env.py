@@ -57,7 +57,7 @@ def test_spaces_and_reset(env):
 
 def test_rewards_are_the_trainers(env):
     """Same actions -> the trainer's run_episode gives the same dx per action, bit for bit."""
-    from pnd.learn.trainer import run_episode
+    from pnd.scenes.peristalsis.training import run_episode
     from pnd.scenes.peristalsis import reward as R
 
     actions = [4, 5, 6]

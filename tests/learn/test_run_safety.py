@@ -18,8 +18,9 @@ import torch
 
 from pnd.learn import CheckpointError, DQNConfig, load_checkpoint, read_fingerprint, save_checkpoint
 from pnd.learn import checkpoint as ckpt
-from pnd.learn.evaluate import evaluate, evaluate_scene
-from pnd.learn.trainer import Trainer, TrainingError, TrainingInterrupted, TrainOptions
+from pnd.learn.trainer import TrainingError, TrainingInterrupted
+from pnd.scenes.peristalsis.evaluation import evaluate, evaluate_scene
+from pnd.scenes.peristalsis.training import Trainer, TrainOptions
 from pnd.scenes.peristalsis.cli import main, parser, train_setup
 
 FAST = {"actions": 3, "settle": 0.2}

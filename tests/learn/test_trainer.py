@@ -8,7 +8,8 @@ import pytest
 import torch
 
 from pnd.learn import CheckpointError, DQNConfig
-from pnd.learn.trainer import CSV_COLUMNS, Trainer, TrainingError, TrainOptions
+from pnd.learn.trainer import TrainingError
+from pnd.scenes.peristalsis.training import CSV_COLUMNS, Trainer, TrainOptions
 from pnd.scenes.peristalsis.cli import main
 
 FAST = {"actions": 3, "settle": 0.2}
@@ -108,7 +109,7 @@ def test_multi_action_space_on_the_same_code_path(tmp_path):
 
 
 def test_evaluate_writes_the_keys(straight, tmp_path):
-    from pnd.learn.evaluate import evaluate
+    from pnd.scenes.peristalsis.evaluation import evaluate
 
     out, _, _ = straight
     res = evaluate(str(out), seeds=2, holds=(1, 2))

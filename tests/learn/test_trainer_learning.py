@@ -7,8 +7,8 @@ stay clearly above random contractions, with no fluid leaking out.
 import pytest
 
 from pnd.learn import DQNConfig
-from pnd.learn.evaluate import evaluate_scene
-from pnd.learn.trainer import Trainer, TrainOptions
+from pnd.scenes.peristalsis.evaluation import evaluate_scene
+from pnd.scenes.peristalsis.training import Trainer, TrainOptions
 
 EPISODES = 150
 CONFIG = DQNConfig(epsilon_episodes=100, replay_capacity=50_000)

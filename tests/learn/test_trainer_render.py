@@ -6,7 +6,8 @@ import pytest
 import torch
 
 from pnd.learn import DQNConfig
-from pnd.learn.trainer import Trainer, TrainingError, TrainOptions, list_snapshots, load_snapshot
+from pnd.learn.trainer import TrainingError, list_snapshots, load_snapshot
+from pnd.scenes.peristalsis.training import Trainer, TrainOptions
 
 pytest.importorskip("pyvista")
 iio = pytest.importorskip("imageio.v2")

@@ -6,8 +6,9 @@
 
 Presets: :data:`PRESETS` (``paper``, ``laptop``, ``tiny``); parameters and
 their sources in :mod:`pnd.scenes.peristalsis.presets` and
-``docs/paper-parameters.md``.  Training: :mod:`pnd.learn.trainer`;
-evaluation: :mod:`pnd.learn.evaluate`; command line: :mod:`.cli`.
+``docs/paper-parameters.md``.  Training: :mod:`.training` (the generic
+:mod:`pnd.learn.trainer` on the tube);
+evaluation: :mod:`.evaluation`; command line: :mod:`.cli`.
 """
 from pnd.scenes.peristalsis import geometry, reward
 from pnd.scenes.peristalsis.presets import PRESETS, Preset, get_preset, override_names, preset_names

@@ -3,8 +3,8 @@
 ``baseline("tiny", policies=("wave", "reverse"), seeds=3)`` builds the scene
 and runs, for every seed, one episode of each policy from the rest state with
 the seed's 1 mm/s random fluid velocity, exactly as
-:func:`pnd.learn.evaluate.evaluate_scene` does (same episodes, through
-:func:`pnd.learn.trainer.run_episode`):
+:func:`pnd.scenes.peristalsis.evaluation.evaluate_scene` does (same episodes, through
+:func:`pnd.scenes.peristalsis.training.run_episode`):
 
 * ``wave``: section i, i+1, ... holding each for ``hold`` actions; every hold
   in ``holds`` is tried and the best (by mean dimensionless reward) reported;
@@ -85,7 +85,7 @@ class RadiusProbe:
 
 
 def _episode(scene, policy, seed, probe):
-    from pnd.learn.trainer import run_episode
+    from pnd.scenes.peristalsis.training import run_episode
 
     h = scene.sim.add_hook(probe, every=probe.every, name="radius probe")
     try:
@@ -95,7 +95,7 @@ def _episode(scene, policy, seed, probe):
 
 
 def _stats(recs, probe):
-    from pnd.learn.evaluate import _stats as evaluation_stats
+    from pnd.scenes.peristalsis.evaluation import stats as evaluation_stats
 
     out = evaluation_stats(recs)
     out["min_radius_over_R"] = probe.min if np.isfinite(probe.min) else 1.0
@@ -120,7 +120,7 @@ def run_policies(scene, policies=("wave",), seeds: int = 3, holds=(1, 2, 3), hol
     (``all`` a multi action space, ``hold`` with ``hold_seconds`` another episode length); by default
     ``scene`` itself.  ``record``: each result also holds ``samples``, the probe's (membrane x, gates).
     """
-    from pnd.learn.evaluate import _wave_action
+    from pnd.scenes.peristalsis.evaluation import wave_action as _wave_action
 
     scenes = scenes or {}
     if seeds < 1:

@@ -27,7 +27,7 @@ EPSILON_EPISODES = {"paper": 30000, "laptop": 100, "tiny": 100}
 EPISODES = {"paper": 30000, "laptop": 250, "tiny": 150}
 # Replay capacity: symmetry stores 10 transitions per step, so the small presets keep 50,000.
 REPLAY = {"paper": 10000, "laptop": 50000, "tiny": 50000}
-# Symmetry augmentation (pnd.learn.trainer.TrainOptions.symmetry): off for the paper's preset.
+# Symmetry augmentation (pnd.scenes.peristalsis.training.TrainOptions.symmetry): off for the paper's preset.
 SYMMETRY = {"paper": False, "laptop": True, "tiny": True}
 # Rewards in the TD target (pnd.learn.nstep).  The laptop tube's fluid keeps flowing from one
 # action into the next, which the sensors (which section contracts now) do not show; with the
@@ -213,7 +213,7 @@ def parser(prog: str = "peristalsis") -> argparse.ArgumentParser:
 def train_setup(a):
     """The (TrainOptions, DQNConfig) of parsed ``train`` arguments, per-preset defaults filled in."""
     from pnd.learn.config import DQNConfig
-    from pnd.learn.trainer import TrainOptions
+    from pnd.scenes.peristalsis.training import TrainOptions
 
     from pnd.scenes.peristalsis.presets import get_preset
 
@@ -244,7 +244,7 @@ def train_setup(a):
 
 def _train(a):
     from pnd.learn.rundir import open_run_dir
-    from pnd.learn.trainer import Trainer
+    from pnd.scenes.peristalsis.training import Trainer
 
     opt, cfg = train_setup(a)
     # locked and checked before the scene is built: a refusal costs nothing
@@ -270,7 +270,7 @@ def _holds(text) -> tuple:
 
 
 def _evaluate(a):
-    from pnd.learn.evaluate import evaluate
+    from pnd.scenes.peristalsis.evaluation import evaluate
 
     holds = _holds(a.holds)
     _check_number("--seeds", a.seeds, low=1, integer=True)

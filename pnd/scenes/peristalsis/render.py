@@ -141,7 +141,7 @@ def record_episode(scene, policy, path, actions=None, frames_per_action: int = 5
 def render_run(out: str, stages=STAGES, actions=None, frames_per_action: int = 5, size=(960, 544), format=None,
                progress: bool = True) -> dict[str, dict]:
     """Write ``out/videos/<stage>.<mp4|gif>`` for every stage; returns ``{stage: {episode, path}}``."""
-    from pnd.learn.evaluate import scene_from_checkpoint
+    from pnd.scenes.peristalsis.evaluation import scene_from_checkpoint
     from pnd.learn.trainer import load_snapshot
 
     picks = stage_snapshots(out, stages)
