@@ -90,27 +90,23 @@ class CompiledEdge:
                 if law.symmetric:
                     self._add_bonds(d, s, pairs[:, 1], pairs[:, 0], bid, arrays)
         elif conn == "radius":
-            from pnd.solver.neighbours import NeighbourList, TransposedList
+            from pnd.solver.neighbour_plan import list_ends, plan_lists
 
             rc = float(law.cutoff)
-            ends = [(s, d)] + ([(d, s)] if (law.symmetric and not same) else [])
-            for a, b in ends:
-                # one list per set pair and cutoff group (list_cutoff): kinds with close cutoffs share it
-                # and test their own cutoff in the loop; the reverse of an existing list is transposed
-                rl = list_cutoff(rc, a.name, b.name) if list_cutoff else rc
-                key = (a.name, b.name, rl)
-                if key not in nlists:
-                    rev = (b.name, a.name, rl)
-                    if a is not b and rev in nlists and isinstance(nlists[rev], NeighbourList):
-                        nlists[key] = TransposedList(nlists[rev])
-                    else:
-                        nlists[key] = NeighbourList(rl, skin * rl, same=a is b, parallel=parallel(b.n))
+            if list_cutoff is None:  # an edge set compiled on its own: lists of its own
+                lists, list_cutoff = plan_lists([es], parallel, skin)
+                for k, v in lists.items():
+                    nlists.setdefault(k, v)
+            for a, b in list_ends(es):
+                # the neighbour planner chose the list (shared by kinds with close cutoffs, each testing
+                # its own cutoff in the loop; the reverse of a list transposed; half or full)
+                key = (a.name, b.name, list_cutoff(rc, a.name, b.name))
                 self.directions.append(Direction(es, a, b, rc * rc, (), nlist=nlists[key]))
         elif conn == "self":
             self.idx = np.arange(d.n, dtype=np.int64) if es.dst.index is None else es.dst.index
             self.ef = tuple(np.ascontiguousarray(a, dtype=np.float64) for a in law.node_arrays(es))
         self.conn = conn
-        self.calls = None  # bind() makes them, once the scheduler has chosen which lists are half lists
+        self.calls = None  # bind() makes them
 
     def _add_bonds(self, s, d, src_idx, dst_idx, bid, arrays):
         off, ind, order = csr_from_pairs(np.asarray(src_idx, np.int64), np.asarray(dst_idx, np.int64), d.n)
@@ -119,7 +115,7 @@ class CompiledEdge:
 
     def bind(self):
         """Make ``calls`` (the per-tick callables) and ``calls_1`` (the same on one thread: the serial
-        loops, for a run with one numba thread); after the neighbour lists' ``half`` flags are set."""
+        loops, for a run with one numba thread)."""
         self.calls = self._make_calls(self.parallel)
         self.calls_1 = self._make_calls(False) if self.parallel else self.calls
 
@@ -136,15 +132,10 @@ class CompiledEdge:
                 for dr in self.directions]
 
     def newton(self, dr) -> bool:
-        """Whether direction ``dr`` visits each pair once (:func:`pnd.solver.loops.newton_loop`):
-        the kind has a ``pair_newton``, the edge set joins one whole node set to itself and, on
-        several threads, writes at most three accumulators."""
-        es = self.es
-        if not (getattr(es.law, "pair_newton", None) is not None and dr.src is dr.dst
-                and es.src.index is None and es.dst.index is None):
-            return False
-        # the threaded pass has per-thread views for 1-3 accumulators
-        return not (self.parallel and len(es.law.writes) + len(es.law.sets) > 3)
+        """Whether direction ``dr`` visits each pair once (:func:`pnd.solver.neighbour_plan.visits_pairs_once`)."""
+        from pnd.solver.neighbour_plan import visits_pairs_once
+
+        return visits_pairs_once(self.es, dr.src, dr.dst, self.parallel)
 
     def _bind_direction(self, dr, fn, acc_names, acc=None, parallel=None):
         law = self.es.law
@@ -152,7 +143,7 @@ class CompiledEdge:
         s, d = dr.src, dr.dst
         newton = acc is None and _plain(fn) is _plain(law.pair) and self.newton(dr)
         half = dr.half
-        if half and acc is None and not newton:  # pragma: no cover - Simulation marks half lists only for Newton users
+        if half and acc is None and not newton:  # pragma: no cover - the neighbour planner makes half lists only for Newton users
             raise RuntimeError(f"edge set {self.es.key}: a gather pass cannot run over a half list (each pair held once)")
         if newton and parallel:
             return self._bind_newton_parallel(dr, tuple(d.fields[f] for f in acc_names))

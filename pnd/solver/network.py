@@ -89,21 +89,33 @@ class NetworkRunner:
         return v
 
     def __call__(self):
+        with self.torch.no_grad():
+            for layer in self._plan:
+                self._layer(*layer)
+
+    def _layer(self, ins, out_arr, out_idx, out_groups, act, _label):
         torch = self.torch
-        with torch.no_grad():
-            for ins, out_arr, out_idx, out_groups, act, _ in self._plan:
-                z = None
-                for arr, idx, g, counts, es in ins:
-                    x = torch.from_numpy(self.gather(arr, idx, g, counts, es.data["n_in"]).astype(np.float32))
-                    y = es.data["linear"](x)
-                    z = y if z is None else z + y
-                y = act(z).double().numpy()
-                if out_groups is not None:
-                    y = y[out_groups]
-                if out_idx is None:
-                    out_arr[:] = y
-                else:
-                    out_arr[out_idx] = y
+        z = None
+        for arr, idx, g, counts, es in ins:
+            x = torch.from_numpy(self.gather(arr, idx, g, counts, es.data["n_in"]).astype(np.float32))
+            y = es.data["linear"](x)
+            z = y if z is None else z + y
+        y = act(z).double().numpy()
+        if out_groups is not None:
+            y = y[out_groups]
+        if out_idx is None:
+            out_arr[:] = y
+        else:
+            out_arr[out_idx] = y
+
+    def layer_calls(self) -> list:
+        """One callable per layer, in order (the steps of the plan): each runs its layer without autograd."""
+        def call(layer):
+            def run():
+                with self.torch.no_grad():
+                    self._layer(*layer)
+            return run
+        return [call(layer) for layer in self._plan]
 
     def describe(self) -> list[str]:
         out = []

@@ -1,76 +1,61 @@
-"""Where the time of a tick goes: the tick skeleton replayed with a timer around each part."""
+"""Where the time of a tick goes: the runner's own tick, with a timer around every step's callables."""
 from __future__ import annotations
 
 import time
 
 import numpy as np
 
+from pnd.solver.hooks import Hook
+from pnd.solver.runner import Runner
+
+
+def _part(step) -> str:
+    if step.phase in ("stage1", "stage2"):
+        return "updates"
+    if step.phase == "edges" and step.clock == "physics":
+        return f"edge {step.target}"
+    if step.clock != "physics":  # the passes of the other clocks: the network and synapses, a slow exchange
+        return "network"
+    return step.phase
+
 
 def profile(sim, n_ticks: int = 100) -> dict:
     """Run ``n_ticks`` ticks of ``sim`` timing each part; return seconds per tick by part.
 
-    Keys: ``network``, ``updates`` (both stages), ``neighbours``, ``zero``, one
-    key per edge set (``edge <key>``), ``hooks``, ``total`` (the wall time of
-    the same ticks, timers included: about 0.1 us per part) and ``python``
+    Keys: ``network`` (the passes of every clock but physics), ``updates``
+    (both stages), ``neighbours``, ``zero``, one key per physics edge set
+    (``edge <key>``), ``hooks``, ``guards``, ``total`` (the wall time of the
+    same ticks, timers included: about 0.1 us per callable) and ``python``
     (``total`` minus the sum of the parts: interpreter and dispatch overhead
-    between the parts).  (Until 2026-12-15 ``total`` came from the next
-    ``n_ticks`` ticks run by ``sim.step``: in a moving scene those rebuild
-    their lists at other ticks, which made ``python`` meaningless there.)
+    between the parts).  The ticks are :meth:`pnd.solver.runner.Runner.tick`
+    itself (adaptive sub-steps and guards included), with every callable of
+    the plan wrapped in a timer.
     """
     clock = time.perf_counter
-    parts: dict[str, float] = {"network": 0.0, "updates": 0.0, "neighbours": 0.0, "zero": 0.0, "hooks": 0.0}
-    edge_names = [f"edge {ce.es.key}" for ce in sim.edges]
-    for k in edge_names:
-        parts[k] = 0.0
-    k_neuron = sim.clocks.get("neuron")
-    one = sim.one_thread()
-    stage1, stage2 = (sim._stage1_1, sim._stage2_1) if one else (sim._stage1, sim._stage2)
+    parts: dict[str, float] = {"network": 0.0, "updates": 0.0, "neighbours": 0.0, "zero": 0.0, "hooks": 0.0,
+                               "guards": 0.0}
+    for ce in sim.edges:
+        parts[f"edge {ce.es.key}"] = 0.0
+
+    def timed(name, fn):
+        def call(*a):
+            t0 = clock()
+            out = fn(*a)
+            parts[name] += clock() - t0
+            return out
+        return call
+
+    runner = Runner(sim, sim._plan, wrap=lambda step, c: timed(_part(step), c))
+    # adaptive mode: the sub-step counts the run has bound so far are bound again (timed), on demand
+    runner.check = timed("guards", lambda gd, s: gd.check(s))
+    hooks = sim.hooks
+    sim.hooks = [Hook(timed("hooks", h.fn), h.every, h.at, h.name) for h in hooks]
     start = clock()
-    for _ in range(n_ticks):
-        t = sim.tick
-        t0 = clock()
-        for h in sim.hooks:
-            if h.at == "pre_tick" and t % h.every == 0:
-                h.fn(sim)
-        t1 = clock()
-        parts["hooks"] += t1 - t0
-        if k_neuron is not None and t % k_neuron == 0:
-            sim.forward()  # dense layers and synapse edges
-            t2 = clock()
-            parts["network"] += t2 - t1
-            for h in sim.hooks:
-                if h.at == "neuron" and (t // k_neuron) % h.every == 0:
-                    h.fn(sim)
-            parts["hooks"] += clock() - t2
-        t0 = clock()
-        for c in stage1:
-            c()
-        t1 = clock()
-        for nl, xd, xs, lo, L, per in sim._nl_args:
-            if nl.stale(xd, xs, L, per):
-                nl.update(xd, xs, lo, L, per, force=True)
-        t2 = clock()
-        for z in (sim._zero_calls_1 if one else sim._zero_calls):
-            z(0.0)
-        t3 = clock()
-        parts["updates"] += t1 - t0
-        parts["neighbours"] += t2 - t1
-        parts["zero"] += t3 - t2
-        for name, ce in zip(edge_names, sim.edges):
-            ta = clock()
-            for c in (ce.calls_1 if one else ce.calls):
-                c()
-            parts[name] += clock() - ta
-        t0 = clock()
-        for c in stage2:
-            c()
-        parts["updates"] += clock() - t0
-        sim.tick = t + 1
-        t0 = clock()
-        for h in sim.hooks:
-            if h.at == "post_tick" and t % h.every == 0:
-                h.fn(sim)
-        parts["hooks"] += clock() - t0
+    try:
+        for _ in range(n_ticks):
+            runner.tick()
+    finally:
+        sim.hooks = hooks
     total = clock() - start
     out = {k: v / n_ticks for k, v in parts.items()}
     out["total"] = total / n_ticks

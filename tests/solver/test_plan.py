@@ -95,7 +95,7 @@ def test_neurons_only_scene_runs_without_physics_steps():
     lin = g.edges[("i", "signal", "o")].law.linear
     expect = lin.weight.detach().numpy() @ np.array([1.0, 2, 3], np.float32) + lin.bias.detach().numpy()
     np.testing.assert_allclose(g["o"]["a"], expect, atol=1e-6)
-    assert {s.phase for s in sim.plan.steps} == {"network"}
+    assert {s.phase for s in sim.plan.steps} == {"network", "guards"}  # no physics step at all
 
 
 def test_empty_and_single_particle_sets_run():

@@ -4,7 +4,7 @@ import pytest
 
 import pnd
 import pnd.solver.neighbours as N
-import pnd.solver.simulation as S
+import pnd.solver.neighbour_plan as S
 from pnd.edges.repulsion import Repulsion
 from pnd.solver.neighbours import NeighbourList, TransposedList, build_csr
 

@@ -49,8 +49,9 @@ def test_one_thread_variant_equals_serial_scene(threads):
     threaded, serial = _scene(True), _scene(False)
     assert threaded.one_thread() and not serial.one_thread()  # the serial scene has no threaded loops
     # on one thread the tick must not call the threaded variant at all
-    threaded._edge_calls = [_refuse] * len(threaded._edge_calls)
-    threaded._stage1 = threaded._stage2 = [_refuse]
+    calls, calls_1 = threaded._runner.physics[1]
+    assert calls != calls_1
+    threaded._runner.physics[1] = ((_refuse,) * len(calls), calls_1)
     threaded.run(60)
     serial.run(60)
     a, b = _state(threaded), _state(serial)
@@ -63,8 +64,8 @@ def test_threaded_run_equals_serial_up_to_rounding(threads):
     numba.set_num_threads(2)
     threaded, serial = _scene(True), _scene(False)
     assert threaded._threaded and not threaded.one_thread()
-    threaded._edge_calls_1 = [_refuse] * len(threaded._edge_calls_1)  # on two threads: the threaded variant only
-    threaded._stage1_1 = threaded._stage2_1 = [_refuse]
+    calls, calls_1 = threaded._runner.physics[1]
+    threaded._runner.physics[1] = (calls, (_refuse,) * len(calls_1))  # on two threads: the threaded variant only
     threaded.run(60)
     serial.run(60)
     a, b = _state(threaded), _state(serial)
