@@ -95,7 +95,12 @@ class EdgeKind:
         ``cutoff``, rebuilt from positions), ``"self"`` (one node at a time),
         or ``"dense"`` (every source to every destination; signal edges).
     clock : str
-        ``"physics"`` (every dt) or ``"neuron"`` (every ΔT).
+        The clock the kind runs on: ``"physics"`` (every dt), ``"neuron"``
+        (every ΔT), or the name of any other clock, whose stride the
+        Simulation is given (``clocks={"slow": 10}``: every 10 ticks; e.g. a
+        slow heat exchange or a sensor).  The passes of clocks other than
+        physics run at the start of their ticks (:mod:`pnd.solver.runner`).
+        :meth:`on_clock` puts one instance on another clock.
     src_reads, dst_reads : tuple of str
         Fields passed to the kernel, in this order.
     writes : tuple of str
@@ -172,6 +177,14 @@ class EdgeKind:
     def limits(self, edgeset, ctx) -> list:
         """Other stability limits as :class:`pnd.solver.stability.Limit` (acoustic, viscous, ...)."""
         return []
+
+    def on_clock(self, name: str) -> "EdgeKind":
+        """This instance on clock ``name`` (every edge set it is connected to); returns it, so that
+        ``g.connect(a, "exchange", b, Kind(...).on_clock("slow"))`` reads as a declaration."""
+        if not isinstance(name, str) or not name.isidentifier():
+            raise GraphError(f"{self.name}: a clock is named by an identifier, got {name!r}")
+        self.clock = name
+        return self
 
     def describe(self) -> str:
         ps = ", ".join(f"{k}={v:g}" for k, v in self.param_dict().items())

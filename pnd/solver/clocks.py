@@ -29,6 +29,13 @@ def positive(name, v, unit):
     return v
 
 
+def whole(name, v, what):
+    """``v`` as an int >= 1, or a PlanError saying it must be ``what``."""
+    if int(v) != v or v < 1:
+        raise PlanError(f"Simulation: {name} must be {what}, got {v!r}")
+    return int(v)
+
+
 def _stride(name, k):
     if isinstance(k, (bool, np.bool_)) or not isinstance(k, (int, float, np.integer, np.floating)) \
             or int(k) != k or k < 1:

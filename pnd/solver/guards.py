@@ -108,6 +108,18 @@ class Guards:
             for k, v in old.items():
                 setattr(self, k, v)
 
+    @classmethod
+    def of(cls, guards):
+        """The guards a Simulation's ``guards`` argument asks for: ``None``/``True`` the defaults,
+        ``False`` none (returns None), a :class:`Guards` itself."""
+        if guards is None or guards is True:
+            return cls()
+        if guards is False:
+            return None
+        if not isinstance(guards, Guards):
+            raise PlanError(f"Simulation: guards must be a pnd.solver.guards.Guards, True/None or False, got {guards!r}")
+        return guards
+
     # -- the checks ----------------------------------------------------------------
     def arm(self, sim):
         self._rho0 = {}

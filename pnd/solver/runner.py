@@ -11,6 +11,12 @@ For tick index ``t`` (time ``t * dt``):
 3. the physics steps, ``n`` times over for ``n`` adaptive sub-steps;
 4. ``post_tick`` hooks due at ``t``, then the guards every ``guards.every`` ticks.
 
+With ``adaptive=True`` the physics runs as ``n`` equal sub-steps of ``dt / n``
+(velocity Verlet each), ``n`` the smallest whole number that keeps ``dt / n``
+within the stable dt, re-chosen every ``adaptive_every`` ticks (the limits
+depend on the current speeds).  The tick, the other clocks, hooks and guards
+keep the fixed ``dt``: ``dt`` becomes the largest step.
+
 ``Simulation.step``, ``Simulation.run`` and :func:`pnd.solver.profile.profile`
 all run :meth:`Runner.tick`; the profiler's runner has every callable wrapped
 in a timer.  The steps' callables are flattened once into one tuple per clock
@@ -53,8 +59,11 @@ class Runner:
                 for c in (calls_1 if one else calls):
                     c()
 
-    def forces(self, one: bool) -> None:
-        """The physics accumulators from the current state: zeroed, then every physics edge kernel."""
+    def refresh(self, nl_args, one: bool) -> None:
+        """Every neighbour list rebuilt (``nl_args``: ``(list, x_dst, x_src, lo, length, periodic)`` in
+        build order), then the physics accumulators from the current state: zeroed, every physics edge kernel."""
+        for nl, xd, xs, lo, L, per in nl_args:
+            nl.update(xd, xs, lo, L, per, force=True)
         for s in self.plan.on("physics"):
             if s.phase in ("zero", "edges"):
                 for c in (s.calls_1 if one else s.calls):

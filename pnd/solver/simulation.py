@@ -6,25 +6,19 @@ walks the due steps, its module docstring gives the tick skeleton.  Clocks
 (:mod:`pnd.solver.clocks`) are integer strides of ``dt``: ``physics`` every tick,
 ``neuron`` every ``dT / dt`` ticks, and any other clock an edge kind declares.
 
-With ``adaptive=True`` the physics runs as ``n`` equal sub-steps of ``dt / n``
-(velocity Verlet each), ``n`` the smallest whole number that keeps ``dt / n``
-within :meth:`stable_dt`, re-chosen every ``adaptive_every`` ticks (the limits
-depend on the current speeds).  The tick, the other clocks, hooks and guards
-keep the fixed ``dt``: ``dt`` becomes the largest step.
-
 Forces at the start of the first tick are computed when the simulation is
 built (and again by :meth:`Simulation.refresh` after a user edits the state).
 """
 from __future__ import annotations
-
-import math
 
 import numba
 import numpy as np
 
 from pnd.errors import PlanError
 from pnd.solver import clocks as C
+from pnd.solver import energy as E
 from pnd.solver import runner as R
+from pnd.solver.guards import Guards
 from pnd.solver.hooks import POINTS, Hook, with_hooks
 from pnd.solver.planner import PARALLEL_THRESHOLD, compile_plan  # noqa: F401 - PARALLEL_THRESHOLD: its home for users
 
@@ -75,7 +69,6 @@ class Simulation:
                  adaptive: bool = False, adaptive_every: int = 20, max_substeps: int = 1000,
                  threads: int | str = "auto") -> None:
         from pnd.solver.compile_notice import compile_notice, scene_label
-        from pnd.solver.guards import Guards
 
         self.graph = graph
         self.dt = C.positive("dt", dt, "s")
@@ -83,21 +76,12 @@ class Simulation:
         asked = C.parse(self.dt, dT, clocks)
         graph.validate()
         self.tick, self.hooks, self.events, self.stopped = 0, [], [], False
-        if guards is None or guards is True:
-            guards = Guards()
-        elif guards is False:
-            guards = None
-        elif not isinstance(guards, Guards):
-            raise PlanError(f"Simulation: guards must be a pnd.solver.guards.Guards, True/None or False, got {guards!r}")
-        self.guards = guards
+        self.guards = Guards.of(guards)
         self.allow_unstable, self.adaptive = bool(allow_unstable), bool(adaptive)
-        if int(adaptive_every) != adaptive_every or adaptive_every < 1:
-            raise PlanError(f"Simulation: adaptive_every must be a positive whole number of ticks, got {adaptive_every!r}")
-        if int(max_substeps) != max_substeps or max_substeps < 1:
-            raise PlanError(f"Simulation: max_substeps must be a positive integer, got {max_substeps!r}")
-        self.threads = threads
+        self.adaptive_every = C.whole("adaptive_every", adaptive_every, "a positive whole number of ticks")
+        self.max_substeps = C.whole("max_substeps", max_substeps, "a positive integer")
+        self.threads, self.substeps = threads, 1
         self._governor, self._governed, self._shown = None, False, (None, None)
-        self.adaptive_every, self.max_substeps, self.substeps = int(adaptive_every), int(max_substeps), 1
         if not self.allow_unstable and not self.adaptive:
             self.check_dt()
         par = (lambda n: n >= PARALLEL_THRESHOLD) if parallel is None else (lambda n, p=bool(parallel): p)
@@ -146,9 +130,7 @@ class Simulation:
 
         Call it after editing positions or other state by hand (e.g. an episode reset).
         """
-        for nl, xd, xs, lo, L, per in self._nl_args:
-            nl.update(xd, xs, lo, L, per, force=True)
-        self._runner.forces(self.one_thread())
+        self._runner.refresh(self._nl_args, self.one_thread())
 
     def forward(self) -> None:
         """Run the network's forward pass now (what a neuron tick does): the dense layers, then the
@@ -195,18 +177,14 @@ class Simulation:
 
     def kinetic_energy(self) -> float:
         """Sum of m |v|^2 / 2 over every moving particle set (J)."""
-        return sum((0.5 * float(np.sum(ns.fields["m"] * np.sum(ns.fields["v"] ** 2, axis=1)))
-                    for ns in self.graph.nodes.values() if ns.kind.moves and ns.n), 0.0)
+        return E.kinetic(self.graph)
 
     def energy(self) -> dict:
         """Energies (J): ``kinetic``, one entry per edge set with a potential, and ``total``.
 
         Computed only when asked (an extra pass per edge set).
         """
-        out = {"kinetic": self.kinetic_energy()}
-        out.update({str(ce.es.key): e for ce in self.edges if not math.isnan(e := ce.energy())})
-        out["total"] = sum(out.values())
-        return out
+        return E.energies(self.graph, self.edges)
 
     @property
     def network(self):
