@@ -43,6 +43,8 @@ class Runner:
         self.side = tuple((name, plan.clocks[name]) + self._flat(plan.on(name))
                           for name in C.order(plan.clocks)[:-1])
         self.physics = {1: self._flat(plan.on("physics"))}
+        if sim.substeps > 1:  # a runner made mid-run (the profiler's) starts where the run is
+            self.physics[sim.substeps] = self._flat(plan.on("physics"), sim.dt / sim.substeps)
         self.check = None  # the guards' check, when the profiler times it
 
     def _flat(self, steps, dt=None):

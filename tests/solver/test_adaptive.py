@@ -72,3 +72,19 @@ def test_too_many_substeps_are_refused_before_the_tick():
     with pytest.raises(StabilityError, match="max_substeps = 10"):
         sim.step()
     assert np.array_equal(p["x"], x0) and sim.tick == 0
+
+
+def test_profile_runs_the_adaptive_tick():
+    """The profiler runs the tick itself: started mid-run (a tick between two re-evaluations), its ticks
+    give the same state as the run's own, sub-steps included."""
+    from pnd.solver.profile import profile
+
+    runs = []
+    for timed in (False, True):
+        g, p = _dimer()
+        sim = pnd.Simulation(g, dt=10.3 * pnd.Simulation(_dimer()[0], dt=1e-6).stable_dt().dt, adaptive=True)
+        sim.run(7)
+        assert sim.substeps == 11
+        profile(sim, 30) if timed else sim.run(30)
+        runs.append(p["x"].copy())
+    np.testing.assert_array_equal(runs[0], runs[1])
