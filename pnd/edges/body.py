@@ -13,26 +13,30 @@ import math
 
 import numpy as np
 
+from pnd.edges.layout import by_name
 from pnd.jit import njit
 from pnd.edges.base import EdgeKind
 from pnd.errors import GraphError
 
 
 @njit(inline="always")
+@by_name(dst=("x", "m"), acc=("f",))
 def _body_node(i, e, dst, ef, p, acc, L, per):
-    m = dst[1]
-    f = acc[0]
+    # p = g (m/s^2), one component per dimension
+    m = dst.m
+    f = acc.f
     for c in range(f.shape[1]):
         f[i, c] += m[i] * p[c]
 
 
 @njit(inline="always")
+@by_name(dst=("x", "m"), acc=("u",))
 def _body_energy(i, e, dst, ef, p, acc, L, per):
-    x, m = dst[0], dst[1]
+    x, m = dst.x, dst.m
     s = 0.0
     for c in range(x.shape[1]):
         s += p[c] * x[i, c]
-    acc[0][i] -= m[i] * s
+    acc.u[i] -= m[i] * s
 
 
 class BodyForce(EdgeKind):

@@ -3,18 +3,21 @@ from __future__ import annotations
 
 import numpy as np
 
+from pnd.edges.layout import by_name
 from pnd.jit import njit
 from pnd.edges.base import EdgeKind, finite, positive
 from pnd.errors import GraphError
 
 
 @njit(inline="always")
+@by_name(dst=("x", "gate"), acc=("f",))
 def _drive_node(i, e, dst, ef, p, acc, L, per):
-    x, g = dst[0], dst[1]
+    # p = (f0 (N), 1 towards an axis / 0 a fixed direction, the axis' point (m) x 3, unit vector x 3)
+    x, g = dst.x, dst.gate
     amp = p[0] * g[i]
     if amp == 0.0:
         return
-    f = acc[0]
+    f = acc.f
     dim = x.shape[1]
     if p[1] == 0.0:  # fixed direction
         for c in range(dim):

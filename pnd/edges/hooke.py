@@ -3,41 +3,50 @@ from __future__ import annotations
 
 import numpy as np
 
+from pnd.edges.layout import by_name
 from pnd.jit import njit
 from pnd.edges.base import EdgeKind, positive
 from pnd.errors import GraphError
 
 
+BOND = ("r0", "k")
+"""The edge fields of a bond set (:meth:`Hooke.bond_arrays`): rest length (m), stiffness (N/m)."""
+
+
 @njit(inline="always")
+@by_name(ef=BOND)
 def _hooke_scale(e, r, ef):
     """``-k (r - r0) / r`` (N/m): times the separation, the force on the bond's first end."""
-    return -ef[1][e] * (r - ef[0][e]) / r
+    return -ef.k[e] * (r - ef.r0[e]) / r
 
 
 @njit(inline="always")
+@by_name(acc=("f",))
 def _hooke_pair(i, j, e, d, r, src, dst, ef, p, acc):
     if r > 0.0:
         s = _hooke_scale(e, r, ef)
-        f = acc[0]
+        f = acc.f
         for c in range(len(d)):
             f[i, c] += s * d[c]
 
 
 @njit(inline="always")
+@by_name(acc=("f",))
 def _hooke_newton(i, j, e, d, r, src, dst, ef, p, acc):
     # the bond's force on both ends at once (each bond is visited once on the Newton path)
     if r > 0.0:
         s = _hooke_scale(e, r, ef)
-        f = acc[0]
+        f = acc.f
         for c in range(len(d)):
             f[i, c] += s * d[c]
             f[j, c] -= s * d[c]
 
 
 @njit(inline="always")
+@by_name(acc=("u",), ef=BOND)
 def _hooke_energy(i, j, e, d, r, src, dst, ef, p, acc):
     # each bond is visited from both ends: half of U = k (r - r0)^2 / 2 each
-    acc[0][i] += 0.25 * ef[1][e] * (r - ef[0][e]) ** 2
+    acc.u[i] += 0.25 * ef.k[e] * (r - ef.r0[e]) ** 2
 
 
 class Hooke(EdgeKind):

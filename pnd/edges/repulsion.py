@@ -17,43 +17,51 @@ from __future__ import annotations
 import math
 
 
+from pnd.edges.layout import by_name
 from pnd.jit import njit
 from pnd.edges.base import EdgeKind, positive
 from pnd.errors import GraphError
 
 
+PARAMS = ("A", "r0", "k", "fmax")
+"""The parameters of a repulsion kernel: A (J), r0 (m), k = pi/r0 (1/m), fmax = A pi/r0 (N)."""
+
+
 @njit(inline="always")
+@by_name(p=PARAMS)
 def _repulsion_scale(r, p):
-    """``(A pi / r0) sin(pi r / r0) / r`` (N/m): times the separation, the force on the first end.
-    ``p = (A (J), r0 (m), pi/r0 (1/m), A pi/r0 (N))``."""
-    return p[3] * math.sin(p[2] * r) / r
+    """``(A pi / r0) sin(pi r / r0) / r`` (N/m): times the separation, the force on the first end."""
+    return p.fmax * math.sin(p.k * r) / r
 
 
 @njit(inline="always")
+@by_name(acc=("f",), p=PARAMS)
 def _repulsion_pair(i, j, e, d, r, src, dst, ef, p, acc):
-    if r > 0.0 and r < p[1]:
+    if r > 0.0 and r < p.r0:
         s = _repulsion_scale(r, p)
-        f = acc[0]
+        f = acc.f
         for c in range(len(d)):
             f[i, c] += s * d[c]
 
 
 @njit(inline="always")
+@by_name(acc=("f",), p=PARAMS)
 def _repulsion_newton(i, j, e, d, r, src, dst, ef, p, acc):
     # one set with itself, each pair once: the opposite force on the other end
-    if r > 0.0 and r < p[1]:
+    if r > 0.0 and r < p.r0:
         s = _repulsion_scale(r, p)
-        f = acc[0]
+        f = acc.f
         for c in range(len(d)):
             f[i, c] += s * d[c]
             f[j, c] -= s * d[c]
 
 
 @njit(inline="always")
+@by_name(acc=("u",), p=PARAMS)
 def _repulsion_energy(i, j, e, d, r, src, dst, ef, p, acc):
     # each pair is visited from both ends: half of U each
-    if r < p[1]:
-        acc[0][i] += 0.5 * p[0] * (1.0 + math.cos(p[2] * r))
+    if r < p.r0:
+        acc.u[i] += 0.5 * p.A * (1.0 + math.cos(p.k * r))
 
 
 class Repulsion(EdgeKind):

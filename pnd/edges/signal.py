@@ -23,6 +23,7 @@ import math
 
 import numpy as np
 
+from pnd.edges.layout import by_name
 from pnd.jit import njit
 from pnd.edges.base import EdgeKind
 from pnd.errors import GraphError
@@ -36,30 +37,39 @@ ACTIVATIONS = ("relu", "linear", "tanh", "sigmoid")
 
 
 @njit(inline="always")
+@by_name(src=("a",), acc=("z",), ef=("w",))
 def _synapse_pair(i, j, e, d, r, src, dst, ef, p, acc):
     # d and r are the separation of the two ends, meaningless (zero) for neurons: a message needs neither
-    acc[0][i] += ef[0][e] * src[0][j]
+    acc.z[i] += ef.w[e] * src.a[j]
+
+
+NEURON = {"dst": ("z", "b"), "acc": ("a",)}
+"""What an activation reads (input z, bias b) and sets (activation a)."""
 
 
 @njit(inline="always")
+@by_name(**NEURON)
 def _relu(i, e, dst, ef, p, acc, L, per):
-    v = dst[0][i] + dst[1][i]
-    acc[0][i] = v if v > 0.0 else 0.0
+    v = dst.z[i] + dst.b[i]
+    acc.a[i] = v if v > 0.0 else 0.0
 
 
 @njit(inline="always")
+@by_name(**NEURON)
 def _linear(i, e, dst, ef, p, acc, L, per):
-    acc[0][i] = dst[0][i] + dst[1][i]
+    acc.a[i] = dst.z[i] + dst.b[i]
 
 
 @njit(inline="always")
+@by_name(**NEURON)
 def _tanh(i, e, dst, ef, p, acc, L, per):
-    acc[0][i] = math.tanh(dst[0][i] + dst[1][i])
+    acc.a[i] = math.tanh(dst.z[i] + dst.b[i])
 
 
 @njit(inline="always")
+@by_name(**NEURON)
 def _sigmoid(i, e, dst, ef, p, acc, L, per):
-    acc[0][i] = 1.0 / (1.0 + math.exp(-(dst[0][i] + dst[1][i])))
+    acc.a[i] = 1.0 / (1.0 + math.exp(-(dst.z[i] + dst.b[i])))
 
 
 _NODES = {"relu": _relu, "linear": _linear, "tanh": _tanh, "sigmoid": _sigmoid}

@@ -53,6 +53,7 @@ import math
 
 import numpy as np
 
+from pnd.edges.layout import by_name
 from pnd.jit import njit
 from pnd.edges.base import EdgeKind, positive
 from pnd.errors import GraphError
@@ -157,20 +158,29 @@ def closest_on_triangle(px, py, pz, bx, by, bz, cx, cy, cz):
     return bx * v + cx * w, by * v + cy * w, bz * v + cz * w, 1.0 - v - w, v, w
 
 
+CONTACT = {"src": ("x", "own"), "acc": ("close", "over", "tri", "w", "n"),
+           "p": ("r0", "reach2", "L0", "L1", "L2", "per0", "per1", "per2")}
+"""What :class:`SurfaceContact`'s pair reads (membrane positions and owned facets), writes (the
+fluid's nearest-surface fields) and its parameters (r0 (m), reach^2 (m^2), box lengths (m), periodic
+flags; in 2D the last of each is absent)."""
+CONTACT_2D = {**CONTACT, "p": ("r0", "reach2", "L0", "L1", "per0", "per1")}
+
+
 @functools.cache
 def _contact_pair(dim):
     if dim == 2:
         @njit(inline="always")
+        @by_name(**CONTACT_2D)
         def pair(i, j, e, d, r, src, dst, ef, p, acc):
-            xm, own = src[0], src[1]
-            close, over, tri, wt, nrm = acc[0], acc[1], acc[2], acc[3], acc[4]
-            r0, reach2 = p[0], p[1]
+            xm, own = src.x, src.own
+            close, over, tri, wt, nrm = acc.close, acc.over, acc.tri, acc.w, acc.n
+            r0, reach2 = p.r0, p.reach2
             for t in range(own.shape[1]):
                 k = own[j, t, 0]
                 if k < 0:
                     break
-                bx = min_image(xm[k, 0] - xm[j, 0], p[2], p[4])
-                by = min_image(xm[k, 1] - xm[j, 1], p[3], p[5])
+                bx = min_image(xm[k, 0] - xm[j, 0], p.L0, p.per0)
+                by = min_image(xm[k, 1] - xm[j, 1], p.L1, p.per1)
                 if bx * bx + by * by > reach2:
                     over[i] += 1.0
                 qx, qy, w0, w1 = closest_on_segment(d[0], d[1], bx, by)
@@ -188,21 +198,22 @@ def _contact_pair(dim):
         return pair
 
     @njit(inline="always")
+    @by_name(**CONTACT)
     def pair(i, j, e, d, r, src, dst, ef, p, acc):
-        xm, own = src[0], src[1]
-        close, over, tri, wt, nrm = acc[0], acc[1], acc[2], acc[3], acc[4]
-        r0, reach2 = p[0], p[1]
+        xm, own = src.x, src.own
+        close, over, tri, wt, nrm = acc.close, acc.over, acc.tri, acc.w, acc.n
+        r0, reach2 = p.r0, p.reach2
         for t in range(own.shape[1]):
             k = own[j, t, 0]
             if k < 0:
                 break
             m = own[j, t, 1]
-            bx = min_image(xm[k, 0] - xm[j, 0], p[2], p[5])
-            by = min_image(xm[k, 1] - xm[j, 1], p[3], p[6])
-            bz = min_image(xm[k, 2] - xm[j, 2], p[4], p[7])
-            cx = min_image(xm[m, 0] - xm[j, 0], p[2], p[5])
-            cy = min_image(xm[m, 1] - xm[j, 1], p[3], p[6])
-            cz = min_image(xm[m, 2] - xm[j, 2], p[4], p[7])
+            bx = min_image(xm[k, 0] - xm[j, 0], p.L0, p.per0)
+            by = min_image(xm[k, 1] - xm[j, 1], p.L1, p.per1)
+            bz = min_image(xm[k, 2] - xm[j, 2], p.L2, p.per2)
+            cx = min_image(xm[m, 0] - xm[j, 0], p.L0, p.per0)
+            cy = min_image(xm[m, 1] - xm[j, 1], p.L1, p.per1)
+            cz = min_image(xm[m, 2] - xm[j, 2], p.L2, p.per2)
             if bx * bx + by * by + bz * bz > reach2 or cx * cx + cy * cy + cz * cz > reach2:
                 over[i] += 1.0
             # the plane first: most candidates are farther than r0 from it
@@ -228,33 +239,40 @@ def _contact_pair(dim):
     return pair
 
 
+PUSH = ("A", "r0")
+"""The push's parameters: A (J) and r0 (m) of Eq. 4."""
+
+
 @njit(inline="always")
+@by_name(dst=("close", "n"), acc=("f",), p=PUSH)
 def _push_node(i, e, dst, ef, p, acc, L, per):
-    cl = dst[0][i]
+    cl = dst.close[i]
     if cl > 0.0:
-        F = push(p[1] - cl, p[0], p[1])
-        n = dst[1]
-        f = acc[0]
+        F = push(p.r0 - cl, p.A, p.r0)
+        n = dst.n
+        f = acc.f
         for c in range(f.shape[1]):
             f[i, c] += F * n[i, c]
 
 
 @njit(inline="always")
+@by_name(dst=("close", "n"), acc=("u",), p=PUSH)
 def _push_energy(i, e, dst, ef, p, acc, L, per):
-    cl = dst[0][i]
+    cl = dst.close[i]
     if cl > 0.0:
-        acc[0][i] += potential(p[1] - cl, p[0], p[1])
+        acc.u[i] += potential(p.r0 - cl, p.A, p.r0)
 
 
 @njit(inline="always")
+@by_name(src=("close", "tri", "w", "n"), acc=("f",), p=PUSH)
 def _reaction_pair(i, j, e, d, r, src, dst, ef, p, acc):
-    cl = src[0][j]
+    cl = src.close[j]
     if cl > 0.0:
-        tri, wt, n = src[1], src[2], src[3]
-        f = acc[0]
+        tri, wt, n = src.tri, src.w, src.n
+        f = acc.f
         for k in range(tri.shape[1]):
             if tri[j, k] == i:
-                F = push(p[1] - cl, p[0], p[1]) * wt[j, k]
+                F = push(p.r0 - cl, p.A, p.r0) * wt[j, k]
                 for c in range(f.shape[1]):
                     f[i, c] -= F * n[j, c]
 

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from pnd.edges.layout import by_name
 from pnd.jit import njit
 from pnd.edges.base import EdgeKind, positive
 from pnd.field import Field
@@ -12,21 +13,23 @@ ANCHOR = Field("x0", ("dim",), role="param", unit="m", doc="tether anchor (the p
 
 
 @njit(inline="always")
+@by_name(dst=("x", "x0"), acc=("f",), p=("k",))
 def _tether_node(i, e, dst, ef, p, acc, L, per):
-    x, x0 = dst[0], dst[1]
-    f = acc[0]
+    x, x0 = dst.x, dst.x0
+    f = acc.f
     for c in range(x.shape[1]):
-        f[i, c] -= p[0] * min_image(x[i, c] - x0[i, c], L[c], per[c])
+        f[i, c] -= p.k * min_image(x[i, c] - x0[i, c], L[c], per[c])
 
 
 @njit(inline="always")
+@by_name(dst=("x", "x0"), acc=("u",), p=("k",))
 def _tether_energy(i, e, dst, ef, p, acc, L, per):
-    x, x0 = dst[0], dst[1]
+    x, x0 = dst.x, dst.x0
     s = 0.0
     for c in range(x.shape[1]):
         d = min_image(x[i, c] - x0[i, c], L[c], per[c])
         s += d * d
-    acc[0][i] += 0.5 * p[0] * s
+    acc.u[i] += 0.5 * p.k * s
 
 
 class Tether(EdgeKind):

@@ -20,6 +20,7 @@ import math
 
 import numpy as np
 
+from pnd.edges.layout import by_name
 from pnd.jit import njit
 from pnd.edges.base import EdgeKind, finite, positive
 from pnd.errors import GraphError
@@ -39,20 +40,21 @@ MATERIAL = {"T": ("K", TEMPERATURE), "kappa": ("W/(m K)", KAPPA), "cp": ("J/(kg 
 
 
 @njit(inline="always")
+@by_name(src=("T", "kappa", "rho", "m"), dst=("T", "kappa", "rho", "cp"), acc=("dTdt",), p=("h", "eta2", "sigma"))
 def _heat_pair(i, j, e, d, r, src, dst, ef, p, acc):
-    # p = (h (m), eta^2 (m^2), sigma (1/m^d)); src = (T, kappa, rho, m), dst = (T, kappa, rho, cp).
-    # Index the tuples directly: unpacking them into locals in the hot loop
-    # made this loop 10x slower (refcounting), measured on a 1600-particle scene.
-    if r >= p[0]:
+    # p = (h (m), eta^2 (m^2), sigma (1/m^d)).  Read the fields where they are used: unpacking
+    # them into locals in the hot loop made this loop 10x slower (refcounting), measured on a
+    # 1600-particle scene.
+    if r >= p.h:
         return
-    ks = dst[1][i] + src[1][j]
+    ks = dst.kappa[i] + src.kappa[j]
     if ks <= 0.0:
         return
-    F = lucy_dw_over_r(r, p[0], p[2])
-    if p[1] > 0.0:
-        F *= r * r / (r * r + p[1])
-    acc[0][i] += (src[3][j] / (dst[2][i] * src[2][j]) * (4.0 * dst[1][i] * src[1][j] / ks)
-                  * (dst[0][i] - src[0][j]) * F / dst[3][i])
+    F = lucy_dw_over_r(r, p.h, p.sigma)
+    if p.eta2 > 0.0:
+        F *= r * r / (r * r + p.eta2)
+    acc.dTdt[i] += (src.m[j] / (dst.rho[i] * src.rho[j]) * (4.0 * dst.kappa[i] * src.kappa[j] / ks)
+                    * (dst.T[i] - src.T[j]) * F / dst.cp[i])
 
 
 def _values(name, value, unit, allow_zero, n=None):

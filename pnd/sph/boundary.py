@@ -29,6 +29,7 @@ import functools
 
 import numpy as np
 
+from pnd.edges.layout import by_name
 from pnd.jit import njit
 from pnd.edges.base import EdgeKind, finite, positive
 from pnd.errors import GraphError
@@ -48,18 +49,19 @@ def _wall_pair(kname, dim):
     w, _ = kernel(kname, dim)
     D = dim
 
-    # src (fluid) = (p, rho, v); p = (h, g_0, ..., g_{dim-1}); acc = (ws, wp, wv)
+    # p = (h (m), g_0, ..., g_{dim-1} (m/s^2))
     @njit(inline="always")
+    @by_name(src=("p", "rho", "v"), acc=("ws", "wp", "wv"))
     def pair(i, j, e, d, r, src, dst, ef, p, acc):
         W = w(r, p[0])
         if W > 0.0:
             gd = 0.0
             for c in range(D):
                 gd += p[1 + c] * d[c]
-            acc[0][i] += W
-            acc[1][i] += (src[0][j] + src[1][j] * gd) * W
+            acc.ws[i] += W
+            acc.wp[i] += (src.p[j] + src.rho[j] * gd) * W
             for c in range(D):
-                acc[2][i, c] += src[2][j, c] * W
+                acc.wv[i, c] += src.v[j, c] * W
 
     return pair
 
@@ -109,33 +111,40 @@ class WallBoundary(SPHKind):
         return {"h": self.h} | ({} if self.g is None else {"|g|": float(np.linalg.norm(self.g))})
 
 
+WALL_STATE = {"dst": ("ws", "wp", "vw", "wv"), "acc": ("p", "rho", "v"), "p": ("rho0", "B")}
+"""What a wall's state update reads (the sums of :class:`WallBoundary`, the wall's own velocity)
+and sets (its pressure, density and velocity seen by the fluid)."""
+
+
 @njit(inline="always")
+@by_name(**WALL_STATE)
 def _wall_state_ghost(i, e, dst, ef, p, acc, L, per):
-    ws = dst[0][i]
-    v = acc[2]
-    vw = dst[2]
+    ws = dst.ws[i]
+    v = acc.v
+    vw = dst.vw
     if ws > 0.0:
-        pw = dst[1][i] / ws
+        pw = dst.wp[i] / ws
         for c in range(v.shape[1]):
-            v[i, c] = 2.0 * vw[i, c] - dst[3][i, c] / ws
+            v[i, c] = 2.0 * vw[i, c] - dst.wv[i, c] / ws
     else:
         pw = 0.0
         for c in range(v.shape[1]):
             v[i, c] = vw[i, c]
-    acc[0][i] = pw
-    acc[1][i] = tait_inverse(pw, p[0], p[1])
+    acc.p[i] = pw
+    acc.rho[i] = tait_inverse(pw, p.rho0, p.B)
 
 
 @njit(inline="always")
+@by_name(**WALL_STATE)
 def _wall_state_plain(i, e, dst, ef, p, acc, L, per):
-    ws = dst[0][i]
-    v = acc[2]
-    vw = dst[2]
-    pw = dst[1][i] / ws if ws > 0.0 else 0.0
+    ws = dst.ws[i]
+    v = acc.v
+    vw = dst.vw
+    pw = dst.wp[i] / ws if ws > 0.0 else 0.0
     for c in range(v.shape[1]):
         v[i, c] = vw[i, c]
-    acc[0][i] = pw
-    acc[1][i] = tait_inverse(pw, p[0], p[1])
+    acc.p[i] = pw
+    acc.rho[i] = tait_inverse(pw, p.rho0, p.B)
 
 
 class WallState(EdgeKind):

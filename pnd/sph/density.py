@@ -13,6 +13,7 @@ from __future__ import annotations
 import functools
 
 
+from pnd.edges.layout import by_name
 from pnd.jit import njit
 from pnd.errors import GraphError
 from pnd.sph._common import SPHKind, need_density
@@ -24,17 +25,19 @@ def _summation_pair(kname, dim):
     w, _ = kernel(kname, dim)
 
     @njit(inline="always")
+    @by_name(src=("m",), acc=("rho",), p=("h",))
     def pair(i, j, e, d, r, src, dst, ef, p, acc):
         if e < 0:
-            acc[0][i] = src[0][j] * w(0.0, p[0])
+            acc.rho[i] = src.m[j] * w(0.0, p.h)
         else:
-            acc[0][i] += src[0][j] * w(r, p[0])
+            acc.rho[i] += src.m[j] * w(r, p.h)
 
     @njit(inline="always")
+    @by_name(src=("m",), acc=("rho",), p=("h",))
     def pair_newton(i, j, e, d, r, src, dst, ef, p, acc):
-        wr = w(r, p[0])
-        acc[0][i] += src[0][j] * wr
-        acc[0][j] += src[0][i] * wr
+        wr = w(r, p.h)
+        acc.rho[i] += src.m[j] * wr
+        acc.rho[j] += src.m[i] * wr
 
     return pair, pair_newton
 

@@ -11,6 +11,7 @@ pass, and it makes ``p`` a visible field that the wall extrapolation reads.
 from __future__ import annotations
 
 
+from pnd.edges.layout import by_name
 from pnd.jit import njit
 from pnd.edges.base import EdgeKind, positive
 from pnd.sph._common import PRESSURE, need_density
@@ -34,8 +35,9 @@ def tait_inverse(p, rho0, B):
 
 
 @njit(inline="always")
+@by_name(dst=("rho",), acc=("p",), p=("rho0", "B"))
 def _tait_node(i, e, dst, ef, p, acc, L, per):
-    acc[0][i] = tait(dst[0][i], p[0], p[1])
+    acc.p[i] = tait(dst.rho[i], p.rho0, p.B)
 
 
 class TaitEOS(EdgeKind):

@@ -32,6 +32,7 @@ from __future__ import annotations
 import functools
 
 
+from pnd.edges.layout import by_name
 from pnd.jit import njit
 from pnd.edges.base import positive
 from pnd.errors import GraphError
@@ -40,6 +41,12 @@ from pnd.sph._common import DRHO, PRESSURE, SPHKind, need_density
 from pnd.sph.kernels import check_kernel, gradient_factor_scaled, monaghan_factor
 
 VISCOSITIES = (None, "monaghan", "morris")
+
+FLUID = ("m", "rho", "p", "v")
+"""What :class:`SPHForce` reads on both ends: mass (kg), density (kg/m^3), pressure (Pa), velocity (m/s)."""
+PARAMS = ("h", "visc", "bh2", "approach_only", "inv_h", "C")
+""":meth:`SPHForce.params`: h (m), the viscosity's coefficient, b h^2 (m^2), 1 to damp approaching
+pairs only, 1/h (1/m), the kernel gradient's constant."""
 
 
 @functools.cache
@@ -51,63 +58,65 @@ def _force_pair(kname, dim, pressure, visc, continuity):
     MOR = visc == "morris"
     CONT = bool(continuity)
     FORCE = PRESS or MON or MOR
-    IC = 1 if FORCE else 0  # index of drho in acc
+    ACC = (("f",) if FORCE else ()) + (("drho",) if CONT else ())  # SPHForce.writes
     D = dim
 
-    # src/dst = (m, rho, p, v); p = (h, visc coefficient, b h^2, approach_only, 1/h, C of the kernel gradient);
-    # acc = (f[, drho]).  One division per pair, 1/(rho_i rho_j), shared by the pressure and Morris terms.
+    # One division per pair, 1/(rho_i rho_j), shared by the pressure and Morris terms.
     @njit(inline="always")
+    @by_name(src=FLUID, dst=FLUID, p=PARAMS)
     def terms(i, j, d, dv, r, src, dst, p):
         """(F, v_ij . x_ij, s, cv): f_i += s x_ij + cv v_ij and drho_i += m_j (v_ij . x_ij) F."""
-        F = fg(r, p[4], p[5])
+        F = fg(r, p.inv_h, p.C)
         vr = 0.0
         for c in range(D):
             vr += dv[c] * d[c]
         s = 0.0
         cv = 0.0
         if FORCE:
-            mm = dst[0][i] * src[0][j]
-            ri = dst[1][i]
-            rj = src[1][j]
+            mm = dst.m[i] * src.m[j]
+            ri = dst.rho[i]
+            rj = src.rho[j]
             q = 1.0 / (ri * rj)
             if PRESS:
-                s -= mm * (dst[2][i] * rj * rj + src[2][j] * ri * ri) * (q * q) * F
+                s -= mm * (dst.p[i] * rj * rj + src.p[j] * ri * ri) * (q * q) * F
             if MON:
-                if p[3] == 0.0 or vr < 0.0:
-                    s += mm * p[1] * vr / (0.5 * (ri + rj) * (r * r + p[2])) * F
+                if p.approach_only == 0.0 or vr < 0.0:
+                    s += mm * p.visc * vr / (0.5 * (ri + rj) * (r * r + p.bh2)) * F
             if MOR:
-                cv = p[1] * mm * q * F
+                cv = p.visc * mm * q * F
         return F, vr, s, cv
 
     @njit(inline="always")
+    @by_name(src=FLUID, dst=FLUID, acc=ACC, optional={"acc": ("f", "drho")})
     def pair(i, j, e, d, r, src, dst, ef, p, acc):
         if r > 0.0:
-            dv = vdiff(dst[3], src[3], i, j)
+            dv = vdiff(dst.v, src.v, i, j)
             F, vr, s, cv = terms(i, j, d, dv, r, src, dst, p)
             if FORCE:
-                f = acc[0]
+                f = acc.f
                 for c in range(D):
                     f[i, c] += s * d[c] + cv * dv[c]
             if CONT:
-                acc[IC][i] += src[0][j] * vr * F
+                acc.drho[i] += src.m[j] * vr * F
 
     # Newton form (one set with itself: src and dst are the same arrays): the pair's force is
     # antisymmetric, its density rate symmetric with the other end's mass
     @njit(inline="always")
+    @by_name(src=FLUID, dst=FLUID, acc=ACC, optional={"acc": ("f", "drho")})
     def pair_newton(i, j, e, d, r, src, dst, ef, p, acc):
         if r > 0.0:
-            dv = vdiff(dst[3], src[3], i, j)
+            dv = vdiff(dst.v, src.v, i, j)
             F, vr, s, cv = terms(i, j, d, dv, r, src, dst, p)
             if FORCE:
-                f = acc[0]
+                f = acc.f
                 for c in range(D):
                     fc = s * d[c] + cv * dv[c]
                     f[i, c] += fc
                     f[j, c] -= fc
             if CONT:
                 a = vr * F
-                acc[IC][i] += src[0][j] * a
-                acc[IC][j] += dst[0][i] * a
+                acc.drho[i] += src.m[j] * a
+                acc.drho[j] += dst.m[i] * a
 
     return pair, pair_newton
 
@@ -323,21 +332,22 @@ def _solid_pair(kname, dim, visc):
     MOR = visc == "morris"
     D = dim
 
-    # src/dst = (m, v); p = (h, coefficient, b h^2, 1/h, C of the kernel gradient)
+    # p = (h (m), coefficient, b h^2 (m^2), 1/h (1/m), C of the kernel gradient)
     @njit(inline="always")
+    @by_name(src=("m", "v"), dst=("m", "v"), acc=("f",), p=("h", "visc", "bh2", "inv_h", "C"))
     def pair(i, j, e, d, r, src, dst, ef, p, acc):
         if r > 0.0:
-            F = fg(r, p[3], p[4])
-            c2 = p[1] * dst[0][i] * src[0][j] * F
-            f = acc[0]
+            F = fg(r, p.inv_h, p.C)
+            c2 = p.visc * dst.m[i] * src.m[j] * F
+            f = acc.f
             if MOR:
                 for c in range(D):
-                    f[i, c] += c2 * (dst[1][i, c] - src[1][j, c])
+                    f[i, c] += c2 * (dst.v[i, c] - src.v[j, c])
             else:
                 vr = 0.0
                 for c in range(D):
-                    vr += (dst[1][i, c] - src[1][j, c]) * d[c]
-                s = c2 * vr / (r * r + p[2])
+                    vr += (dst.v[i, c] - src.v[j, c]) * d[c]
+                s = c2 * vr / (r * r + p.bh2)
                 for c in range(D):
                     f[i, c] += s * d[c]
 

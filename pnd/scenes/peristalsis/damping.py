@@ -14,34 +14,38 @@ damping of the ring's breathing mode (see ``docs/paper-parameters.md``).
 from __future__ import annotations
 
 
+from pnd.edges.layout import by_name
 from pnd.jit import njit
 from pnd.edges.base import EdgeKind, positive
 
 
 @njit(inline="always")
+@by_name(p=("c",))
 def _dash_scale(vd, vs, i, j, d, r, p):
     """``-c ((v_i - v_j) . d) / r^2`` (N/m): times the separation ``d``, the force on end ``i``."""
     vr = 0.0
     for c in range(len(d)):
         vr += (vd[i, c] - vs[j, c]) * d[c]
-    return -p[0] * vr / (r * r)
+    return -p.c * vr / (r * r)
 
 
 @njit(inline="always")
+@by_name(src=("v",), dst=("v",), acc=("f",))
 def _dash_pair(i, j, e, d, r, src, dst, ef, p, acc):
     if r > 0.0:
-        s = _dash_scale(dst[0], src[0], i, j, d, r, p)
-        f = acc[0]
+        s = _dash_scale(dst.v, src.v, i, j, d, r, p)
+        f = acc.f
         for c in range(len(d)):
             f[i, c] += s * d[c]
 
 
 @njit(inline="always")
+@by_name(dst=("v",), acc=("f",))
 def _dash_newton(i, j, e, d, r, src, dst, ef, p, acc):
     # one set with itself, each bond once: the same force along the bond, opposite on the other end
     if r > 0.0:
-        s = _dash_scale(dst[0], dst[0], i, j, d, r, p)
-        f = acc[0]
+        s = _dash_scale(dst.v, dst.v, i, j, d, r, p)
+        f = acc.f
         for c in range(len(d)):
             f[i, c] += s * d[c]
             f[j, c] -= s * d[c]

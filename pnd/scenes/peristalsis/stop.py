@@ -18,34 +18,37 @@ from __future__ import annotations
 import math
 
 
+from pnd.edges.layout import by_name
 from pnd.jit import njit
 from pnd.edges.base import EdgeKind, positive
 
 
 @njit(inline="always")
+@by_name(dst=("x",), acc=("f",), p=("r_min", "k"))
 def _stop_node(i, e, dst, ef, p, acc, L, per):
-    x = dst[0]
+    x = dst.x
     dim = x.shape[1]
     q2 = 0.0
     for c in range(1, dim):
         q2 += x[i, c] * x[i, c]
     q = math.sqrt(q2)
-    if q < p[0] and q > 0.0:
-        s = p[1] * (p[0] - q) / q
-        f = acc[0]
+    if q < p.r_min and q > 0.0:
+        s = p.k * (p.r_min - q) / q
+        f = acc.f
         for c in range(1, dim):
             f[i, c] += s * x[i, c]
 
 
 @njit(inline="always")
+@by_name(dst=("x",), acc=("u",), p=("r_min", "k"))
 def _stop_energy(i, e, dst, ef, p, acc, L, per):
-    x = dst[0]
+    x = dst.x
     q2 = 0.0
     for c in range(1, x.shape[1]):
         q2 += x[i, c] * x[i, c]
     q = math.sqrt(q2)
-    if q < p[0]:
-        acc[0][i] += 0.5 * p[1] * (p[0] - q) ** 2
+    if q < p.r_min:
+        acc.u[i] += 0.5 * p.k * (p.r_min - q) ** 2
 
 
 class RadialStop(EdgeKind):
