@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from pnd.edges.base import EdgeKind, positive
+from pnd.edges.layout import by_name
 from pnd.errors import GraphError
 from pnd.field import Field
 from pnd.heat.conduction import DTDT
@@ -25,17 +26,18 @@ READING = Field("reading", (), role="state", default=0.0, unit="1",
 
 
 @njit(inline="always")
+@by_name(dst=("m", "cp", "gate"), acc=("dTdt",), p=("power",))
 def _heater_node(i, e, dst, ef, p, acc, L, per):
-    # dst = (m, cp, gate); p = (P (W),)
-    g = dst[2][i]
+    g = dst.gate[i]
     if g != 0.0:
-        acc[0][i] += p[0] * g / (dst[0][i] * dst[1][i])
+        acc.dTdt[i] += p.power * g / (dst.m[i] * dst.cp[i])
 
 
 @njit(inline="always")
+@by_name(dst=("T",), ef=("T_ref",), acc=("reading",), p=("span",))
 def _thermometer_node(i, e, dst, ef, p, acc, L, per):
-    # dst = (T,); ef = (T_ref per node (K),); p = (span (K),); acc = (reading,)
-    acc[0][i] = (dst[0][i] - ef[0][e]) / p[0]
+    # ef: the reference temperature (K) per node, p: the span (K)
+    acc.reading[i] = (dst.T[i] - ef.T_ref[e]) / p.span
 
 
 def _needs_heat(kind, dst):
