@@ -73,7 +73,7 @@ def _pick(cols, names, what, required=True):
     return None
 
 
-# Axis labels, with units, of the columns pnd writes (the flagship's episodes.csv: pnd.learn.trainer)
+# Axis labels, with units, of the columns pnd writes (the flagship's episodes.csv: pnd.scenes.peristalsis.training)
 LABELS = {
     "dimensionless_reward": "dimensionless reward D (–)",
     "reward": "reward (as logged)",

@@ -58,11 +58,12 @@ def speed_range(scene, policy, actions: int, every: int) -> tuple[float, float]:
     """
     from pnd.viz.scene import round_range, value_range
 
+    from pnd.scenes.peristalsis.training import controller
+
     sim = scene.sim
     top = [0.0]
-
-    def agent(_sim):
-        scene.apply(int(policy(scene.gates(), scene.q_values())))
+    agent = controller(scene, name="range-agent")
+    agent.policy = policy
 
     def sample(_sim):
         r = value_range(sim, "speed", percentile=99.0)
@@ -70,13 +71,15 @@ def speed_range(scene, policy, actions: int, every: int) -> tuple[float, float]:
             top[0] = max(top[0], r[1])
 
     scene.restore(scene.rest)
-    hooks = [sim.add_hook(agent, at="neuron", name="range-agent"), sim.add_hook(sample, every=every, name="range")]
+    agent.install()
+    hooks = [sim.add_hook(sample, every=every, name="range")]
     try:
         for _ in range(actions):
             sim.run(scene.preset.ticks_per_action)
             if sim.stopped:
                 break
     finally:
+        agent.remove()
         for h in hooks:
             sim.remove_hook(h)
         scene.restore(scene.rest)
@@ -104,9 +107,6 @@ def record_episode(scene, policy, path, actions=None, frames_per_action: int = 5
     movie = Movie(path, every=every, fps=fps or 2 * frames_per_action, format=format, size=size, clim=clim,
                   color_by="speed", camera="xy" if p.dim == 2 else "iso", highlight_label="contracting")
 
-    def agent(_sim):
-        scene.apply(int(policy(scene.gates(), scene.q_values())))
-
     def frame(_sim):
         on = np.flatnonzero(scene.membrane["gate"] > 0.5)
         movie.render_kwargs["highlight"] = ("membrane", on) if on.size else None
@@ -114,7 +114,11 @@ def record_episode(scene, policy, path, actions=None, frames_per_action: int = 5
                                         f"contracting: section {', '.join(str(int(s)) for s in np.unique(scene.section[on])) or '-'}")
         movie.add_frame(sim)
 
-    h_agent = sim.add_hook(agent, at="neuron", name="render-agent")
+    from pnd.scenes.peristalsis.training import controller
+
+    agent = controller(scene, name="render-agent")
+    agent.policy = policy
+    agent.install()
     h_frame = sim.add_hook(frame, every=every, at="post_tick", name="render-frame")
     try:
         from pnd.io.base import ensure_writable_dir
@@ -134,7 +138,7 @@ def record_episode(scene, policy, path, actions=None, frames_per_action: int = 5
         movie.abort()
         raise
     finally:
-        sim.remove_hook(h_agent)
+        agent.remove()
         sim.remove_hook(h_frame)
 
 
