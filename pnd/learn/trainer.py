@@ -179,8 +179,6 @@ def _plain(v):
     return v
 
 
-plain = _plain
-
 
 class DQNTrainer:
     """Trains a task's graph network with :class:`pnd.learn.DQNAgent` (see the module docstring).
