@@ -89,23 +89,20 @@ def _updater_fields(u, stage, line):
 
 
 def _updater_steps(u, stage, dt, one_thread):
-    """The steps of stage ``stage`` of updater ``u`` for time step ``dt`` (s)."""
+    """The steps of stage ``stage`` of updater ``u`` for time step ``dt`` (s): one per line of its
+    ``describe`` (one for the whole stage where its lines and callables do not pair up)."""
     lines = u.describe(stage)
 
-    def bound(h):
+    def make(h):
         a = u.bind(h)[stage - 1]
         b = u.bind(h, threads=False)[stage - 1] if (one_thread and getattr(u, "parallel", False)) else a
         if len(a) == len(lines) == len(b):
-            return [((x,), (y,)) for x, y in zip(a, b)]
-        return [(tuple(a), tuple(b))] + [((), ())] * (len(lines) - 1)
-
-    def make(h):
-        out = []
-        for i, (line, (calls, calls_1)) in enumerate(zip(lines, bound(h))):
-            r, w = _updater_fields(u, stage, line)
-            out.append(PlanStep(f"stage{stage}", "physics", u.ns.name, line, r, w, calls, calls_1, 1,
-                                at_dt=lambda h2, i=i: make(h2)[i]))
-        return out
+            parts = [(line, (x,), (y,)) for line, x, y in zip(lines, a, b)]
+        else:
+            parts = [("; ".join(lines) or f"stage {stage} of {type(u).__name__}", tuple(a), tuple(b))] if a else []
+        return [PlanStep(f"stage{stage}", "physics", u.ns.name, line, *_updater_fields(u, stage, line), calls, calls_1,
+                         1, at_dt=lambda h2, i=i: make(h2)[i])
+                for i, (line, calls, calls_1) in enumerate(parts)]
 
     return make(dt)
 

@@ -139,3 +139,53 @@ def test_hooks_run_every_k_ticks_at_their_point():
         sim.add_hook(lambda s: None, every=0)
     with pytest.raises(pnd.PlanError):
         sim.add_hook(lambda s: None, at="middle")
+
+
+def _dual_scene():
+    g = pnd.Graph(dim=2, box=pnd.Box([0, 0], [1, 1]))
+    w = g.add_nodes("w", pnd.Dual, x=np.random.default_rng(0).random((5, 2)), m=1.0)
+    g.add_nodes("h", pnd.Neuron, n=3)
+    g.connect(w, "bond", w, pnd.Hooke(k=1.0), pairs=[[0, 1], [1, 2]])
+    g.connect(w, "repel", w, pnd.Repulsion(A=1.0, r0=0.3))
+    g.connect(w, "signal", "h", pnd.Dense("relu", src_field="gate"))
+    g.connect("h", "signal", w, pnd.Dense("linear"))
+    w["gate"][:] = np.linspace(0.0, 1.0, 5)
+    w["v"][:] = np.random.default_rng(1).normal(size=(5, 2)) * 0.1
+    return g, pnd.Simulation(g, dt=1e-3, dT=1e-3)
+
+
+def test_the_plan_is_the_program():
+    """Calling every step's callables in the printed order is the tick: the same state, bit for bit."""
+    (ga, a), (gb, b) = _dual_scene(), _dual_scene()
+    for _ in range(3):
+        a.step()
+        for s in b.plan.steps:
+            assert s.calls and len(s.calls) == len(s.calls_1)
+            for c in s.calls:
+                c()
+        b.tick += 1
+    for name in ("w", "h"):
+        for f, arr in ga[name].fields.items():
+            np.testing.assert_array_equal(arr, gb[name].fields[f], err_msg=f"{name}.{f}")
+    phases = [s.phase for s in b.plan.steps]
+    assert phases.index("neighbours") == phases.index("stage1") + 1
+
+
+def test_hooks_and_guards_are_steps():
+    _, sim = _dual_scene()
+    sim.add_hook(lambda s: None, every=4, at="neuron", name="controller")
+    sim.add_hook(lambda s: None, at="pre_tick", name="sensor")
+    steps = sim.plan.steps
+    assert steps[0].phase == "hooks" and steps[0].target == "pre_tick"
+    hooks = [i for i, s in enumerate(steps) if s.phase == "hooks" and s.target == "neuron"]
+    network = [i for i, s in enumerate(steps) if s.phase == "network"]
+    assert len(hooks) == 1 and hooks[0] == max(network) + 1 and steps[hooks[0]].stride == 4
+    assert steps[-1].phase == "guards" and steps[-1].stride == 100
+    assert "controller every 4 ticks" in str(sim.plan)
+
+
+def test_updater_steps_declare_their_fields():
+    _, sim = _dual_scene()
+    s1, s2 = sim.plan.phase("stage1"), sim.plan.phase("stage2")
+    assert [(s.reads, s.writes) for s in s1] == [(("f", "m", "v", "x"), ("v", "x"))]
+    assert [(s.reads, s.writes) for s in s2] == [(("f", "m", "v"), ("v",))]
