@@ -142,6 +142,9 @@ def test_hooks_run_every_k_ticks_at_their_point():
 
 
 def _dual_scene():
+    import torch
+
+    torch.manual_seed(0)  # the dense layers' initial weights
     g = pnd.Graph(dim=2, box=pnd.Box([0, 0], [1, 1]))
     w = g.add_nodes("w", pnd.Dual, x=np.random.default_rng(0).random((5, 2)), m=1.0)
     g.add_nodes("h", pnd.Neuron, n=3)
