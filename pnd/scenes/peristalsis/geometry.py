@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from pnd.jit import njit
 from pnd.topology import tube_lattice
 
 
@@ -218,7 +219,9 @@ def leaked_surface(p, xm, xf, facets, signs, close, tri, unit) -> np.ndarray:
     nearest surface point (``unit``, from :mod:`pnd.edges.surface`) points along that facet's
     outward normal; the others are judged by the local membrane radius (:func:`leaked`'s test).
     The radius test alone misjudges particles next to a folded or steep membrane, where the
-    surface between the lattice's particles is not the interpolated radius.
+    surface between the lattice's particles is not the interpolated radius.  This side test in
+    turn misjudges particles next to a crease of a fold (the nearest point is on the crease, and
+    the facet picked may face the other way): :func:`leaked_ray` is exact, and the scene uses it.
     """
     out = np.zeros(xf.shape[0], dtype=bool)
     near = close > 0
@@ -235,6 +238,113 @@ def leaked_surface(p, xm, xf, facets, signs, close, tri, unit) -> np.ndarray:
         nn = _facet_normals(p, xm, facets[pos]) * signs[pos][:, None]
         out[near] = np.einsum("ij,ij->i", nn, unit[near]) > 0
     return out
+
+
+@njit(nogil=True)
+def _ray_crossings_3d(xf, xm, facets, L):
+    """Crossings of each particle's ray, perpendicular to the axis and away from it, with the facets
+    (Moller-Trumbore; facet vertices placed on the particle's periodic copy along x)."""
+    n = xf.shape[0]
+    nf = facets.shape[0]
+    # each facet's axial extent, relative to its first vertex (the rest is folded onto it)
+    x0 = np.empty(nf)
+    ext = np.empty(nf)
+    for f in range(nf):
+        a = xm[facets[f, 0], 0]
+        lo = 0.0
+        hi = 0.0
+        for k in range(1, 3):
+            d = xm[facets[f, k], 0] - a
+            d -= L * np.floor(d / L + 0.5)
+            lo = min(lo, d)
+            hi = max(hi, d)
+        x0[f] = a + lo
+        ext[f] = hi - lo
+    out = np.zeros(n, dtype=np.int64)
+    for i in range(n):
+        px, py, pz = xf[i, 0], xf[i, 1], xf[i, 2]
+        rr = math.sqrt(py * py + pz * pz)
+        dy, dz = (1.0, 0.0) if rr == 0.0 else (py / rr, pz / rr)
+        c = 0
+        for f in range(nf):
+            s = px - x0[f]
+            s -= L * np.floor(s / L)  # in [0, L): the particle's distance past the facet's start
+            if s > ext[f]:
+                continue
+            shift = px - s - x0[f]  # the facet's copy that spans the particle's x (a multiple of L)
+            vx = np.empty(3)
+            vy = np.empty(3)
+            vz = np.empty(3)
+            for k in range(3):
+                q = xm[facets[f, k], 0] - xm[facets[f, 0], 0]
+                q -= L * np.floor(q / L + 0.5)
+                vx[k] = xm[facets[f, 0], 0] + q + shift
+                vy[k] = xm[facets[f, k], 1]
+                vz[k] = xm[facets[f, k], 2]
+            e1x, e1y, e1z = vx[1] - vx[0], vy[1] - vy[0], vz[1] - vz[0]
+            e2x, e2y, e2z = vx[2] - vx[0], vy[2] - vy[0], vz[2] - vz[0]
+            # ray direction (0, dy, dz): pv = dir x e2
+            pvx = dy * e2z - dz * e2y
+            pvy = dz * e2x
+            pvz = -dy * e2x
+            det = e1x * pvx + e1y * pvy + e1z * pvz
+            if det == 0.0:
+                continue
+            tx, ty, tz = px - vx[0], py - vy[0], pz - vz[0]
+            u = (tx * pvx + ty * pvy + tz * pvz) / det
+            if u < 0.0 or u > 1.0:
+                continue
+            qx = ty * e1z - tz * e1y
+            qy = tz * e1x - tx * e1z
+            qz = tx * e1y - ty * e1x
+            v = (dy * qy + dz * qz) / det
+            if v < 0.0 or u + v > 1.0:
+                continue
+            if (e2x * qx + e2y * qy + e2z * qz) / det > 0.0:
+                c += 1
+        out[i] = c
+    return out
+
+
+@njit(nogil=True)
+def _ray_crossings_2d(xf, xm, segments, L):
+    """Crossings of each particle's ray along +-y, away from the axis, with the walls' segments."""
+    n = xf.shape[0]
+    out = np.zeros(n, dtype=np.int64)
+    for i in range(n):
+        px, py = xf[i, 0], xf[i, 1]
+        up = py >= 0.0
+        c = 0
+        for f in range(segments.shape[0]):
+            ax, ay = xm[segments[f, 0], 0], xm[segments[f, 0], 1]
+            bx, by = xm[segments[f, 1], 0], xm[segments[f, 1], 1]
+            bx = ax + (bx - ax) - L * np.floor((bx - ax) / L + 0.5)
+            # the segment's copy whose x-range starts at or below the particle
+            lo = min(ax, bx)
+            s = px - lo
+            s -= L * np.floor(s / L)
+            if s > abs(bx - ax):
+                continue
+            x = lo + s  # the particle's x on this copy
+            t = (x - ax) / (bx - ax) if bx != ax else 0.0
+            y = ay + t * (by - ay)
+            if (up and y > py) or (not up and y < py):
+                c += 1
+        out[i] = c
+    return out
+
+
+def leaked_ray(p, xm, xf, facets) -> np.ndarray:
+    """Which fluid particles are outside the membrane (bool per particle), exactly: a ray from the
+    particle perpendicular to the axis and away from it crosses the closed surface (the lattice's
+    triangles; in 2D the walls' segments) an odd number of times from inside, an even number from
+    outside, however the membrane folds (a nearest-facet side test misjudges particles next to a
+    crease, where the two facets of the fold face opposite ways)."""
+    xf = np.ascontiguousarray(xf, dtype=float)
+    xm = np.ascontiguousarray(xm, dtype=float)
+    f = np.ascontiguousarray(facets, dtype=np.int64)
+    cross = (_ray_crossings_2d if p.dim == 2 else _ray_crossings_3d)(xf, xm, f, float(p.length))
+    return cross % 2 == 0
 
 
 def leaked(p, xm, xf) -> int:

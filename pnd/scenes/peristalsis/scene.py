@@ -160,15 +160,14 @@ class Scene:
         return geometry.section_volumes(self.preset, self.membrane["x"])
 
     def leaked(self) -> int:
-        """Fluid particles outside the membrane: by the side of the surface they touch
-        (:func:`geometry.leaked_surface`) with the surface coupling, by the local radius otherwise."""
+        """Fluid particles outside the membrane: exactly, by the parity of a ray's crossings with the
+        membrane's surface (:func:`geometry.leaked_ray`), with the surface coupling; by the local
+        radius otherwise (the pair coupling keeps the test it was trained and reported with)."""
         if self.fluid is None:
             return 0
         fl = self.fluid
         if self.preset.coupling == "surface":
-            return int(np.count_nonzero(geometry.leaked_surface(
-                self.preset, self.membrane["x"], fl["x"], self._facets, self._facet_signs,
-                fl["surface_close"], fl["surface_tri"], fl["surface_n"])))
+            return int(np.count_nonzero(geometry.leaked_ray(self.preset, self.membrane["x"], fl["x"], self._facets)))
         return geometry.leaked(self.preset, self.membrane["x"], fl["x"])
 
     def overreach(self) -> int:
