@@ -93,12 +93,11 @@ def bench_small(threads):
 
 
 #: what a fresh process builds to time a case's build (``bench_load.build_times``): an expression
-#: evaluated with ``scenes``, ``bench_sph`` and ``bench_load`` imported
+#: evaluated with ``scenes``, ``bench_sph`` and ``bench_load`` imported.  The box's other sizes build
+#: the same kernels as 15k (their rows leave the build out: a cold build costs tens of seconds each)
 BUILD = {
-    "lattice": "scenes.bonded_lattice()", "membrane": "scenes.membrane()", "network": "scenes.network_alone()",
-    "small": "scenes.small_scene()",
-    **{f"sph{k}": f"bench_sph.box(bench_sph.SIZES[{k!r}], 'continuity')" for k in ("2k", "15k", "60k", "250k")},
-    **{f"sph{k}_sum": f"bench_sph.box(bench_sph.SIZES[{k!r}], 'summation')" for k in ("15k", "60k")},
+    "membrane": "scenes.membrane()", "small": "scenes.small_scene()",
+    "sph15k": "bench_sph.box(bench_sph.SIZES['15k'], 'continuity')",
     **{f"tube_{p}": f"bench_load.build({p!r})" for p in ("tiny", "laptop", "paper")},
 }
 
