@@ -6,7 +6,8 @@
     python examples/peristalsis.py --help
 
 Everything lives in :mod:`pnd.scenes.peristalsis` (scene, presets, CLI) and
-:mod:`pnd.learn.trainer` / :mod:`pnd.learn.evaluate`; this file only calls
+:mod:`pnd.scenes.peristalsis.training` / :mod:`.evaluation` over the generic
+:mod:`pnd.learn.trainer`; this file only calls
 :func:`pnd.scenes.peristalsis.cli.main`.
 """
 import sys

@@ -480,21 +480,5 @@ def read_run_fingerprint(out: str) -> dict:
     return read_fingerprint(os.path.join(out, CHECKPOINT))
 
 
-# Names that moved to the peristalsis scene (pnd.scenes.peristalsis.training / .evaluation); resolved on
-# first use so that importing pnd.learn never imports a scene.  Deprecated: import them from there.
-_MOVED = {"Trainer": "training", "run_episode": "training", "wave_speed": "training", "CSV_COLUMNS": "training"}
-
-
-def __getattr__(name):
-    if name in _MOVED:
-        import importlib
-        import warnings
-
-        mod = f"pnd.scenes.peristalsis.{_MOVED[name]}"
-        warnings.warn(f"pnd.learn.trainer.{name} moved to {mod}.{name}", DeprecationWarning, stacklevel=2)
-        return getattr(importlib.import_module(mod), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
 __all__ = ["DQNTrainer", "TrainOptions", "TrainingError", "TrainingInterrupted", "check_options", "list_snapshots",
            "load_snapshot", "snapshot_path", "read_run_fingerprint", "CHECKPOINT"]

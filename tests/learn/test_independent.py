@@ -1,6 +1,5 @@
 """pnd.learn serves any scene: none of its modules imports a scene, at import time or in any function."""
 import ast
-import importlib
 import pathlib
 import subprocess
 import sys
@@ -40,17 +39,6 @@ def test_every_learn_module_imports_with_scenes_blocked():
             + "assert not any(k.startswith('pnd.scenes') and sys.modules[k] is not None for k in sys.modules)\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
-
-
-def test_the_moved_names_still_resolve_and_say_where_they_went():
-    import pytest
-
-    from pnd.scenes.peristalsis import evaluation, training
-
-    with pytest.warns(DeprecationWarning, match="pnd.scenes.peristalsis.training.run_episode"):
-        assert importlib.import_module("pnd.learn.trainer").run_episode is training.run_episode
-    with pytest.warns(DeprecationWarning, match="pnd.scenes.peristalsis.evaluation.evaluate_scene"):
-        assert importlib.import_module("pnd.learn.evaluate").evaluate_scene is evaluation.evaluate_scene
 
 
 class _Sim:

@@ -1,6 +1,6 @@
 """Hand-written policies on the tiny tube (``pnd.scenes.peristalsis.baseline``, ``baseline`` command).
 
-Against independent answers: the evaluation's own wave (``pnd.learn.evaluate.evaluate_scene``) on the
+Against independent answers: the evaluation's own wave (``pnd.scenes.peristalsis.evaluation.evaluate_scene``) on the
 same scene, a brute-force recomputation of the contracted radius from the sampled membrane positions,
 and the mirror symmetry of the channel (the reverse wave pumps backwards).
 """
@@ -23,7 +23,7 @@ def scene():
 
 
 def test_wave_is_the_evaluation_wave(scene):
-    from pnd.learn.evaluate import evaluate_scene
+    from pnd.scenes.peristalsis.evaluation import evaluate_scene
 
     ours = run_policies(scene, ("wave",), seeds=2, holds=(1, 2))["wave"]
     ref = evaluate_scene(scene, seeds=2, holds=(1, 2), greedy=False)["wave"]

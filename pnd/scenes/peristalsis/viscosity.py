@@ -366,8 +366,8 @@ def tube_spread(preset, actions: int = 5, jitters=(0.1, 0.2)) -> dict:
     """How disordered the tube's fluid is: :func:`nearest_neighbour_spread` of the preset's fluid at rest and
     after ``actions`` actions of the travelling wave (0, 1, 2, ...), and of the perturbed boxes of
     :func:`preset_shear_wave` at ``jitters`` (dimensionless)."""
-    from pnd.learn.trainer import run_episode
     from pnd.scenes.peristalsis import build
+    from pnd.scenes.peristalsis.training import run_episode
 
     sc = build(preset, actions=actions)
     p = sc.preset
