@@ -35,7 +35,7 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     from pnd.scenes.peristalsis import build, get_preset
     from pnd.scenes.peristalsis.baseline import run_policies
-    from pnd.scenes.peristalsis.stability import stable_dt
+    from pnd.scenes.peristalsis.stability import preset_dt
 
     base = get_preset(a.preset)
     sp = [float(v) for v in a.spacings.split(",")]
@@ -43,7 +43,7 @@ def main(argv=None) -> int:
     dt = a.dt
     if dt is None:
         finest = get_preset(a.preset, fluid_spacing=min(sp), h=ratio * min(sp))
-        dt = next(d for d in (1e-3, 5e-4, 2.5e-4, 1.25e-4) if d <= stable_dt(finest)["dt_max"])
+        dt = next(d for d in (1e-3, 5e-4, 2.5e-4, 1.25e-4) if d <= preset_dt(finest)["dt_max"])
     rows = []
     print("preset, wall, dx (mm), h (mm), dt (s), fluid particles, D, displacement per action (mm), leaked, s")
     for wall in (True, False):

@@ -11,6 +11,7 @@ from pnd.graph import EdgeSet, Graph
 from pnd.nodes import Dual, Fluid, Neuron, NodeKind, NodeRef, NodeSet, Solid, Wall
 from pnd.solver.simulation import Simulation
 from pnd.solver.guards import Guards
+from pnd.solver.stability import stable_dt
 from pnd import topology
 
 PeriodicBox = Box
@@ -20,7 +21,7 @@ __all__ = [
     "Box", "PeriodicBox", "Graph", "EdgeSet", "Simulation", "Field",
     "NodeKind", "NodeSet", "NodeRef", "Fluid", "Solid", "Wall", "Dual", "Neuron",
     "EdgeKind", "Hooke", "Tether", "Drive", "Dense", "Repulsion", "BodyForce",
-    "Guards", "PndError", "GraphError", "PlanError", "StabilityError", "RunError",
+    "Guards", "stable_dt", "PndError", "GraphError", "PlanError", "StabilityError", "RunError",
 ]
 
 

@@ -175,7 +175,7 @@ class EdgeKind:
         return []
 
     def limits(self, edgeset, ctx) -> list:
-        """Other stability limits as :class:`pnd.solver.stability.Limit` (acoustic, viscous, ...)."""
+        """Other stability limits as :class:`pnd.limits.Limit` (acoustic, viscous, ...)."""
         return []
 
     def on_clock(self, name: str) -> "EdgeKind":

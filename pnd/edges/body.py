@@ -79,7 +79,7 @@ class BodyForce(EdgeKind):
     def limits(self, edgeset, ctx):
         """The "body force" criterion ``dt <= 0.25 sqrt(h / |g|)`` (s), with ``h`` the smallest cutoff of
         the radius edges touching the set (no limit without one: free fall is exact under Verlet)."""
-        from pnd.solver.stability import SAFETY, Limit
+        from pnd.limits import SAFETY, Limit
 
         ns = edgeset.dst.set
         h = ctx.length_scale(ns)

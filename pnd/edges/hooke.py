@@ -7,6 +7,7 @@ from pnd.edges.layout import by_name
 from pnd.jit import njit
 from pnd.edges.base import EdgeKind, positive
 from pnd.errors import GraphError
+from pnd.periodic import min_image_np
 
 
 BOND = ("r0", "k")
@@ -115,11 +116,7 @@ class Hooke(EdgeKind):
     @staticmethod
     def _min_image(d, edgeset):
         box = edgeset.graph_box
-        L = box.length
-        for ax in range(d.shape[1]):
-            if box.periodic[ax]:
-                d[:, ax] -= L[ax] * np.floor(d[:, ax] / L[ax] + 0.5)
-        return d
+        return min_image_np(d, box.length, box.periodic, ties="up")
 
     def bond_arrays(self, edgeset):
         """Per-bond arrays ``(r0 (m), k (N/m))`` of ``edgeset``, in the order of its ``pairs``."""

@@ -58,7 +58,7 @@ from pnd.jit import njit
 from pnd.edges.base import EdgeKind, positive
 from pnd.errors import GraphError
 from pnd.field import Field
-from pnd.solver.geometry import min_image
+from pnd.periodic import min_image, min_image_np
 
 REACH = 1.25
 """Default ``reach`` in units of the longest facet edge at connect time: room for a quarter of stretch
@@ -439,7 +439,7 @@ def connect_surface(graph, fluid, membrane, facets, A, r0, reach=None, rel="surf
     for a in range(graph.dim):
         for b in range(a + 1, graph.dim):
             dv = x[f[:, a]] - x[f[:, b]]
-            dv = np.where(per, dv - L * np.round(dv / np.where(per, L, 1.0)), dv)
+            dv = min_image_np(dv, L, per)
             edge = max(edge, float(np.sqrt((dv ** 2).sum(1)).max()))
     reach = REACH * edge if reach is None else positive("connect_surface", "reach", reach, "m")
     tag = _tag("connect_surface", rel)

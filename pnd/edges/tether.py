@@ -7,7 +7,7 @@ from pnd.edges.layout import by_name
 from pnd.jit import njit
 from pnd.edges.base import EdgeKind, positive
 from pnd.field import Field
-from pnd.solver.geometry import min_image
+from pnd.periodic import min_image
 
 ANCHOR = Field("x0", ("dim",), role="param", unit="m", doc="tether anchor (the position when the tether was connected)")
 

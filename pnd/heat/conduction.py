@@ -25,6 +25,7 @@ from pnd.jit import njit
 from pnd.edges.base import EdgeKind, finite, positive
 from pnd.errors import GraphError
 from pnd.field import Field
+from pnd.periodic import min_image_np
 from pnd.heat.kernel import lucy_dw_over_r, lucy_sigma
 
 NAN = float("nan")
@@ -214,7 +215,7 @@ class HeatConduction(EdgeKind):
         integrated) impose no limit.  Moving particles change ``G``; the bound is
         evaluated when the Simulation is built.
         """
-        from pnd.solver.stability import Limit
+        from pnd.limits import Limit
 
         out = []
         for ns in dict.fromkeys((edgeset.src.set, edgeset.dst.set)):
@@ -262,9 +263,7 @@ def gershgorin_rates(graph, ns) -> np.ndarray:
             i = np.repeat(np.arange(b.n), np.diff(off))
             j = np.asarray(ind)
             dd = b.fields["x"][i] - a.fields["x"][j]
-            for c in range(graph.dim):
-                if per[c]:
-                    dd[:, c] -= L[c] * np.floor(dd[:, c] / L[c] + 0.5)
+            dd = min_image_np(dd, L, per, ties="up")
             r = np.sqrt(np.sum(dd * dd, axis=1))
             keep = r < law.h
             i, j, r = i[keep], j[keep], r[keep]

@@ -34,20 +34,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-SAFETY = {"springs": 0.5, "acoustic": 0.25, "viscous": 0.125, "body force": 0.25}
-
-
-@dataclass(frozen=True)
-class Limit:
-    """One stability limit: ``dt`` (s) allowed by ``criterion`` on ``node_set``, after its safety factor."""
-
-    criterion: str
-    dt: float
-    node_set: str
-    detail: str
-
-    def __str__(self):
-        return f"{self.criterion} on {self.node_set!r}: dt <= {self.dt:.4g} s ({self.detail})"
+# the vocabulary lives in pnd.limits so that kinds need not import the solver;
+# it stays importable from here for the solver's own modules
+from pnd.limits import SAFETY, Limit  # noqa: F401
 
 
 @dataclass(frozen=True)

@@ -11,11 +11,11 @@ from pnd.sph.forces import (ContinuityDensity, MonaghanViscosity, MorrisViscosit
                             SPHForce, lattice_viscosity_factor, monaghan_a, monaghan_nu)
 from pnd.sph.guards import check_density
 from pnd.sph.kernels import KERNELS, kernel, norm_constant, smoothing_length
-from pnd.sph.scheme import fluid, lattice, stable_dt
+from pnd.sph.scheme import fluid, lattice, sph_dt
 
 __all__ = [
     "kernel", "KERNELS", "norm_constant", "smoothing_length",
     "SummationDensity", "ContinuityDensity", "TaitEOS", "SPHForce", "PressureForce",
     "MorrisViscosity", "MonaghanViscosity", "SolidViscosity", "WallBoundary", "WallState", "connect_wall",
-    "monaghan_a", "monaghan_nu", "lattice_viscosity_factor", "fluid", "stable_dt", "lattice", "check_density",
+    "monaghan_a", "monaghan_nu", "lattice_viscosity_factor", "fluid", "sph_dt", "lattice", "check_density",
 ]

@@ -15,6 +15,7 @@ import numpy as np
 
 import pnd
 from pnd import sph
+from pnd.periodic import min_image_np
 
 
 def scene(n, fused, viscosity, parallel, dx=6e-3, h=9e-3, jitter=0.2):
@@ -51,8 +52,7 @@ def main(n=25, reps=20, viscosity="monaghan"):
             nl = next(iter(sim.nlists.values()))
             x = g["fluid"]["x"]
             d = x[np.repeat(np.arange(len(x)), np.diff(nl.offsets))] - x[nl.indices]
-            L = g.box.length
-            d -= L * np.floor(d / L + 0.5)
+            d = min_image_np(d, g.box.length, ties="up")
             inside = float(np.sum((d ** 2).sum(1) < 9e-3 ** 2)) / len(x)
             out[(parallel, fused)] = (t_force, t_eos, t_tick)
             print(f"n={len(x)} parallel={parallel!s:5} fused={fused!s:5} force pass {t_force * 1e3:7.2f} ms  "

@@ -72,7 +72,7 @@ class TaitEOS(EdgeKind):
 
     def limits(self, edgeset, ctx):
         """Acoustic CFL ``dt <= 0.25 s / (c0 + v_max)`` with ``s = h/2`` (s), h the smallest cutoff on the set."""
-        from pnd.solver.stability import SAFETY, Limit
+        from pnd.limits import SAFETY, Limit
 
         from pnd.sph._common import SPHKind
 

@@ -238,7 +238,7 @@ class SPHForce(SPHKind):
 
     def limits(self, edgeset, ctx):
         """Viscous ``dt <= 0.125 s^2 / nu`` with ``s = h/2`` (s), on each receiving set."""
-        from pnd.solver.stability import SAFETY, Limit
+        from pnd.limits import SAFETY, Limit
 
         nu = self.nu
         if nu is None and self.mu is not None:

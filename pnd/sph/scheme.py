@@ -4,7 +4,7 @@
     water = g.add_nodes("water", pnd.Fluid, x=xf, m=rho0 * dx**2, rho=rho0)
     plates = g.add_nodes("plates", pnd.Wall, x=xw, m=rho0 * dx**2)
     pnd.sph.fluid(g, water, h=2.5 * dx, rho0=rho0, c0=c0, mu=1e-3, walls=[plates], body=(1e-4, 0))
-    sim = pnd.Simulation(g, dt=pnd.sph.stable_dt(2.5 * dx, c0, nu=1e-6, dim=2))
+    sim = pnd.Simulation(g, dt=pnd.sph.sph_dt(2.5 * dx, c0, nu=1e-6, dim=2))
 
 What it connects (each piece is an ordinary edge kind, usable alone):
 
@@ -128,7 +128,7 @@ def fluid(graph, fluid, h: float, rho0: float, c0: float, mu: float | None = Non
     return out
 
 
-def stable_dt(h, c0, nu=None, dim=3, body=None, courant=1.0) -> float:
+def sph_dt(h, c0, nu=None, dim=3, body=None, courant=1.0) -> float:
     """A time step (s) within the usual WCSPH limits, written with the support radius ``h`` (m).
 
     ``dt = courant * min(0.125 h / c0, h^2 / (32 nu), 0.25 sqrt(h / (2 |g|)))``: the

@@ -37,6 +37,8 @@ from typing import Callable
 
 import numpy as np
 
+from pnd.periodic import min_image_np
+
 VARIANTS = (("2d", 2, False), ("2d-periodic", 2, True), ("3d", 3, False), ("3d-periodic", 3, True))
 """``(label, dim, periodic)`` of the variants every golden test runs."""
 
@@ -77,11 +79,7 @@ class State:
 
     def min_image(self, d: np.ndarray) -> np.ndarray:
         """Minimum-image fold of separations ``d`` (..., dim) (m)."""
-        d = np.array(d, dtype=float, copy=True)
-        for a in range(self.dim):
-            if self.periodic[a]:
-                d[..., a] -= self.L[a] * np.floor(d[..., a] / self.L[a] + 0.5)
-        return d
+        return min_image_np(d, self.L, self.periodic, ties="up")
 
     def pairs(self, dst: str, src: str, rc: float):
         """All ``(i, j, d, r)`` with ``r = |d| < rc`` (brute force), ``d = x_dst[i] - x_src[j]`` minimum image.

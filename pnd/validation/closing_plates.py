@@ -85,7 +85,7 @@ def run(coupling="surface", load=2.0, n_plate=40, layers=16, t_end=2.0, h_over_d
         plates[name] = pl
     h = h_over_dx * DX
     sph.fluid(g, fl, h=h, rho0=RHO0, c0=C0, nu=NU, density="continuity", viscosity="morris")
-    dt = 0.5 * sph.stable_dt(h, C0, nu=NU, dim=2)
+    dt = 0.5 * sph.sph_dt(h, C0, nu=NU, dim=2)
     sim = pnd.Simulation(g, dt=dt)
 
     def damp(_sim):  # damped settling of the plates: the static balance is what is measured

@@ -49,7 +49,7 @@ def run(resolution=20, kernel="lucy", viscosity="morris", h_over_dx=3.0, t_end=0
     wl = g.add_nodes("floor", pnd.Wall, x=xw, m=RHO0 * dx * dx)
     sph.fluid(g, fl, h=h, rho0=RHO0, c0=C0, nu=NU, viscosity=viscosity, kernel=kernel, walls=[wl],
               body=(0.0, -GRAV))
-    dt = sph.stable_dt(h, C0, nu=NU, dim=2, body=(0.0, -GRAV))
+    dt = sph.sph_dt(h, C0, nu=NU, dim=2, body=(0.0, -GRAV))
     n = int(np.ceil(t_end / dt))
     sim = pnd.Simulation(g, dt=dt)
     top = np.flatnonzero(np.isclose(xf[:, 1], xf[:, 1].max()))

@@ -60,12 +60,12 @@ def run(resolution=20, viscosity="morris", kernel="lucy", h_over_dx=4.0, density
     """Run to ``t_end`` (s); returns the profile errors, the fitted viscosity and the wall time (s).
 
     Optional: ``dtype`` (``np.float32`` stores every real field in single precision) and
-    ``dt_factor`` (multiplies the stable time step ``sph.stable_dt``).  ``run_s`` in the
+    ``dt_factor`` (multiplies the stable time step ``sph.sph_dt``).  ``run_s`` in the
     result is the tick loop alone (no graph build, no JIT compile).
     """
     t0 = time.perf_counter()
     g, fl, h = build(resolution, viscosity, kernel, h_over_dx, density, no_slip, dtype=dtype)
-    dt = dt_factor * sph.stable_dt(h, C0, nu=NU, dim=2, body=(G, 0.0))
+    dt = dt_factor * sph.sph_dt(h, C0, nu=NU, dim=2, body=(G, 0.0))
     n = int(np.ceil(t_end / dt))
     sim = pnd.Simulation(g, dt=dt)
     sim.add_hook(sph.check_density, every=100)

@@ -70,7 +70,7 @@ def run(resolution=20, viscosity="morris", kernel="lucy", h_over_dx=2.5, decay=0
     fl = g.add_nodes("fluid", pnd.Fluid, x=x, v=v, m=RHO0 * dx * dx, rho=RHO0)
     es = sph.fluid(g, fl, h=h, rho0=RHO0, c0=C0, nu=NU, viscosity=viscosity, kernel=kernel)
     law = es["force"].law
-    dt = sph.stable_dt(h, C0, nu=NU, dim=2, courant=courant)
+    dt = sph.sph_dt(h, C0, nu=NU, dim=2, courant=courant)
     t_end = decay / (NU * k * k)
     n = max(10, int(round(t_end / dt)))
     sim = pnd.Simulation(g, dt=dt)

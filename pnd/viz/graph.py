@@ -14,6 +14,7 @@ import os
 import numpy as np
 
 from pnd.io.frame import _graph
+from pnd.periodic import min_image_np
 from pnd.extras import require
 from pnd.viz.scene import VizError
 
@@ -89,10 +90,7 @@ def sampled_networkx(graph, max_per_set: int = 60, max_neurons: int = 12):
         else:
             xs, xd = s.set.fields["x"][ks], d.set.fields["x"][kd]
             dx = xd[:, None, :] - xs[None, :, :]
-            L = box.length
-            for ax in range(graph.dim):
-                if box.periodic[ax]:
-                    dx[..., ax] -= L[ax] * np.floor(dx[..., ax] / L[ax] + 0.5)
+            dx = min_image_np(dx, box.length, box.periodic, ties="up")
             r = np.sqrt((dx ** 2).sum(-1))
             close = r < es.law.cutoff
             if s.set is d.set:
@@ -239,7 +237,7 @@ def draw_graph(obj, path, max_per_set: int = 60, max_neurons: int = 12, size=Non
         elif u in pos_phys and v in pos_phys:
             if box_L is not None:  # skip edges drawn across a periodic boundary (positions are wrapped)
                 du = np.asarray(G.nodes[u]["x"]) - np.asarray(G.nodes[v]["x"])
-                du = np.where(box.periodic, du - box_L * np.round(du / box_L), du)  # the bond's true vector
+                du = min_image_np(du, box_L, box.periodic)  # the bond's true vector
                 pu, pv_ = np.asarray(pos_phys[u]), np.asarray(pos_phys[v])
                 if np.abs(pu - pv_).max() * span_ > 1.5 * np.abs(du).max() + 1e-300:
                     continue

@@ -87,7 +87,7 @@ def test_centre_of_mass_across_the_periodic_boundary():
 
 def test_stability_limits_of_the_built_scene(tiny):
     p = tiny.preset
-    st = P.stable_dt(p)
+    st = P.preset_dt(p)
     assert st["ok"] and p.dt <= st["dt_max"]
     # the core's check at rest, and with the fastest fluid speed of a pumping wave (<= 0.1 c0)
     tiny.reset()
@@ -99,4 +99,4 @@ def test_stability_limits_of_the_built_scene(tiny):
             tiny.sim.run(p.ticks_per_action // 5)
             vmax = max(vmax, float(np.abs(tiny.fluid["v"]).max()))
     assert vmax < 0.1 * p.c0
-    assert P.stable_dt(p, v_max=vmax)["ok"]
+    assert P.preset_dt(p, v_max=vmax)["ok"]

@@ -178,11 +178,11 @@ def test_multi_action_space_has_2_to_the_10_outputs_and_bits_become_gates():
 
 def test_time_step_limits_hold_for_every_preset():
     for name in P.preset_names():
-        st = P.stable_dt(P.get_preset(name))
+        st = P.preset_dt(P.get_preset(name))
         assert st["ok"], (name, st)
         assert set(st["limits"]) >= {"acoustic", "viscous", "spring", "repulsion"}
     p = P.get_preset("tiny")
-    st = P.stable_dt(p)
+    st = P.preset_dt(p)
     assert st["limits"]["acoustic"] == pytest.approx(0.25 * 0.5 * p.h / (1.1 * p.c0))
 
 

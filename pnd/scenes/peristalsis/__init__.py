@@ -13,7 +13,7 @@ evaluation: :mod:`.evaluation`; command line: :mod:`.cli`.
 from pnd.scenes.peristalsis import geometry, reward
 from pnd.scenes.peristalsis.presets import PRESETS, Preset, get_preset, override_names, preset_names
 from pnd.scenes.peristalsis.scene import Scene, build
-from pnd.scenes.peristalsis.stability import stable_dt
+from pnd.scenes.peristalsis.stability import preset_dt
 
 __all__ = ["build", "Scene", "Preset", "PRESETS", "get_preset", "preset_names", "override_names",
-           "stable_dt", "geometry", "reward"]
+           "preset_dt", "geometry", "reward"]

@@ -308,11 +308,11 @@ def _render(a):
 def _info(a):
     import time
 
-    from pnd.scenes.peristalsis import build, stable_dt
+    from pnd.scenes.peristalsis import build, preset_dt
 
     _check_number("--time", a.time, low=0.0, high=1e6)  # s; before the build, like train's numbers
     sc = build(a.preset, **_overrides(a.set))
-    info = {**sc.describe(), "stability": stable_dt(sc.preset), "core_stable_dt": None}
+    info = {**sc.describe(), "stability": preset_dt(sc.preset), "core_stable_dt": None}
     try:
         r = sc.sim.stable_dt()
         info["core_stable_dt"] = {"dt": r.dt, "limiting": str(r.limiting)}

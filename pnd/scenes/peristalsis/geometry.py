@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from pnd.jit import njit
+from pnd.periodic import min_image_np
 from pnd.topology import tube_lattice
 
 
@@ -141,7 +142,7 @@ def _ring_bracket(p, xm, xq):
     xr = xm[:, 0].reshape(p.n_along, -1).mean(axis=1)
     # unwrap the ring positions against the rest lattice, then fold into [0, L)
     rest = (np.arange(p.n_along) + 0.5) * p.ring_spacing
-    xr = rest + (xr - rest - L * np.round((xr - rest) / L))
+    xr = rest + min_image_np(xr - rest, L)
     order = np.argsort(np.mod(xr, L), kind="stable")
     xs = np.mod(xr[order], L)
     xe = np.concatenate([xs[-1:] - L, xs, xs[:1] + L])
@@ -194,11 +195,11 @@ def _facet_normals(p, xm, facets):
     L = p.length
     a = xm[facets[:, 0]]
     b = xm[facets[:, 1]] - a
-    b[:, 0] -= L * np.round(b[:, 0] / L)
+    b[:, 0] = min_image_np(b[:, 0], L)
     if p.dim == 2:
         return np.stack([-b[:, 1], b[:, 0]], 1)
     c = xm[facets[:, 2]] - a
-    c[:, 0] -= L * np.round(c[:, 0] / L)
+    c[:, 0] = min_image_np(c[:, 0], L)
     return np.cross(b, c)
 
 

@@ -1,4 +1,4 @@
-"""Time-step limits of the peristalsis scene (a scene-level ``stable_dt``).
+"""Time-step limits of a peristalsis preset, from its parameters alone (before a scene is built).
 
 Every explicit limit of the scene, with the safety factors used:
 
@@ -18,8 +18,8 @@ Every explicit limit of the scene, with the safety factors used:
   fluid particle (face ``dx^(d-1)``) harder than ``A pi / r0`` it rests on the
   core, whose stiffness ``A pi / (2 s^2)`` at that distance counts instead.
 
-:func:`stable_dt` returns each limit (s), the smallest, and whether the
-preset's ``dt`` respects it.
+:func:`preset_dt` returns each limit (s), the smallest, and whether the
+preset's ``dt`` respects it; :func:`pnd.stable_dt` bounds a built scene's graph.
 """
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ def smoothing_length(kernel: str, h: float) -> float:
     return 0.5 * h
 
 
-def stable_dt(p, v_max: float | None = None, bonds_per_particle: int | None = None, contacts: int = 6) -> dict:
+def preset_dt(p, v_max: float | None = None, bonds_per_particle: int | None = None, contacts: int = 6) -> dict:
     """Limits (s) of preset ``p``'s time step; ``ok`` is True when ``p.dt`` is below all of them."""
     s = smoothing_length(p.kernel, p.h)
     out = {}

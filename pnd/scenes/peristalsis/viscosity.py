@@ -35,6 +35,7 @@ import time
 import numpy as np
 
 from pnd.errors import GraphError
+from pnd.periodic import min_image_np
 
 # Morris' lattice factor is within 2 % of 1 from h = 2 dx on (docs/physics.md): calibrating
 # below that would correct a quadrature error smaller than the measurement's own.
@@ -98,8 +99,7 @@ def nearest_neighbour_spread(x, box=None, periodic=None) -> float:
     for i in range(0, len(x), 256):
         d = x[i:i + 256, None, :] - x[None, :, :]
         if L is not None:
-            per = L > 0
-            d[..., per] -= L[per] * np.round(d[..., per] / L[per])
+            d = min_image_np(d, L, L > 0)
         r2 = (d ** 2).sum(-1)
         r2[np.arange(r2.shape[0]), np.arange(i, i + r2.shape[0])] = np.inf
         nn[i:i + 256] = np.sqrt(r2.min(1))
@@ -186,7 +186,7 @@ def shear_wave(*, dim, spacing, h, c0, dt, mu, rho0=1000.0, viscosity="monaghan"
     sim.refresh()
     # rms distance from the sites, with the box's mean drift removed (periodic differences)
     d = fl["x"] - sites
-    d -= hi * np.round(d / hi)
+    d = min_image_np(d, hi)
     d -= d.mean(0)
     disorder = float(np.sqrt((d ** 2).sum(1).mean()) / dx)
     spread = nearest_neighbour_spread(fl["x"], hi)
