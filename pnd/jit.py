@@ -63,15 +63,54 @@ def _hash_of_file(path: str | None) -> bytes:
     return _file_hash(path, st.st_mtime, st.st_size)
 
 
-@functools.lru_cache(maxsize=1)
-def _pnd_tree_hash() -> bytes:
-    """sha256 over every ``.py`` file of the installed pnd package (a few ms, once per process)."""
-    root = Path(__file__).resolve().parent
-    h = hashlib.sha256()
+def _tree_stamps(root: Path) -> dict[str, tuple[int, int]]:
+    out = {}
     for p in sorted(root.rglob("*.py")):
-        h.update(str(p.relative_to(root)).encode())
-        h.update(_hash_of_file(str(p)))
-    return h.digest()
+        try:
+            st = p.stat()
+        except OSError:  # pragma: no cover - a file removed while we look
+            continue
+        out[str(p)] = (st.st_mtime_ns, st.st_size)
+    return out
+
+
+class _Tree:
+    """pnd's sources as this process imported them: a hash over every ``.py`` file of the package, taken
+    when :mod:`pnd.jit` is imported (with the first kernel module), and the files' stamps then.
+
+    A process whose pnd files change under it (an edit, a ``git checkout``) may hold modules of both
+    versions; it neither loads nor saves kernels from then on (:meth:`fresh`), so no stale machine
+    code is ever stored under the new sources' hash.
+    """
+
+    def __init__(self) -> None:
+        self.root = Path(__file__).resolve().parent
+        self.stamps = _tree_stamps(self.root)
+        h = hashlib.sha256()
+        for p in self.stamps:
+            h.update(os.path.relpath(p, self.root).encode())
+            h.update(_hash_of_file(p))
+        self.digest = h.digest()
+        self._checked = 0.0
+        self._fresh = True
+
+    def fresh(self) -> bool:
+        """Whether pnd's files are still those this process started with (re-checked at most once a second)."""
+        import time
+
+        now = time.monotonic()
+        if self._fresh and now - self._checked > 1.0:
+            self._checked = now
+            self._fresh = _tree_stamps(self.root) == self.stamps
+        return self._fresh
+
+
+_TREE = _Tree()
+
+
+def _pnd_tree_hash() -> bytes:
+    """sha256 over every ``.py`` file of the installed pnd package, as this process imported it."""
+    return _TREE.digest
 
 
 class _NoFingerprint(Exception):
@@ -171,7 +210,10 @@ def _value(v, h, memo) -> None:
 
 
 def fingerprint(fn) -> str | None:
-    """Hex digest that changes whenever what ``fn`` compiles to may change; ``None`` if it cannot be had."""
+    """Hex digest that changes whenever what ``fn`` compiles to may change; ``None`` if it cannot be had
+    (something in it without a stable description, or pnd's files changed since this process started)."""
+    if not _TREE.fresh():
+        return None
     h = hashlib.sha256()
     h.update(_pnd_tree_hash())
     h.update(f"numba {numba.__version__} numpy {np.__version__} py {sys.version}".encode())
@@ -267,6 +309,17 @@ class _Cache(caching.FunctionCache):
             if not self._fp:
                 self.disable()
         return (sig, codegen.magic_tuple(), self._fp)
+
+    def _load_overload(self, sig, target_context):
+        key = self._index_key(sig, target_context.codegen())  # first: it may disable the cache
+        if not self._enabled or not _TREE.fresh():
+            return None
+        data = self._cache_file.load(key)
+        return None if data is None else self._impl.rebuild(target_context, data)
+
+    def _save_overload(self, sig, data):
+        if self._enabled and _TREE.fresh():
+            super()._save_overload(sig, data)
 
 
 _CACHED: "weakref.WeakSet" = weakref.WeakSet()  # the registry of dispatchers with pnd's cache

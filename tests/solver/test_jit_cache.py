@@ -146,3 +146,19 @@ def test_the_cache_can_be_turned_off(tmp_path, monkeypatch):
     k2 = _factory(_two, 3.5)
     k2(np.array([1.0]))
     assert jit.cache_info()["files"] == 1 and jit.clear_cache() == 1 and jit.cache_info()["files"] == 0
+
+
+def test_a_process_whose_pnd_sources_change_under_it_stops_caching(tmp_path, monkeypatch):
+    monkeypatch.setenv("PND_CACHE_DIR", str(tmp_path))
+    assert jit._TREE.fresh() and jit.fingerprint(_factory(_two, 9.0)) is not None
+    # as if a file of pnd had been edited after this process imported pnd: its modules may be stale
+    stamps = dict(jit._TREE.stamps)
+    first = next(iter(stamps))
+    monkeypatch.setattr(jit._TREE, "stamps", {**stamps, first: (0, 0)})
+    monkeypatch.setattr(jit._TREE, "_checked", 0.0)
+    monkeypatch.setattr(jit._TREE, "_fresh", True)
+    assert not jit._TREE.fresh()
+    k = _factory(_two, 9.5)
+    assert jit.fingerprint(k) is None
+    assert k(np.array([1.0])) == 11.5  # still compiles and runs, only nothing is kept
+    assert not list(tmp_path.rglob("*.nbc"))
