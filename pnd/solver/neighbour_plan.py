@@ -72,6 +72,6 @@ def plan_lists(edge_sets, parallel, skin: float):
         if a is not b and rev in lists and isinstance(lists[rev], N.NeighbourList):
             lists[key] = N.TransposedList(lists[rev])
         else:
-            lists[key] = N.NeighbourList(key[2], skin * key[2], same=a is b, parallel=parallel(b.n),
+            lists[key] = N.NeighbourList(key[2], skin, same=a is b, parallel=parallel(b.n),
                                        half=a is b and all(once[key]))
     return lists, lc

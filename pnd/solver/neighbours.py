@@ -630,7 +630,10 @@ class NeighbourList:
     ``parallel``: the build and the skin check run threaded while numba has more than one thread
     (the results are the same either way).
 
-    Attributes: ``rcut``, ``skin`` (m), ``same``, ``half``, ``parallel``,
+    ``skin`` is a fraction of ``rcut`` (dimensionless), as ``Simulation(skin=...)``'s: the list is
+    built with radius ``rcut + margin``, ``margin = skin * rcut`` (m).
+
+    Attributes: ``rcut`` (m), ``skin`` (fraction), ``margin`` (m), ``same``, ``half``, ``parallel``,
     ``offsets``, ``indices`` (CSR as from :func:`build_csr`, ``None`` before
     the first build), ``plain`` and ``n_builds``.
     """
@@ -641,9 +644,10 @@ class NeighbourList:
         if not rcut > 0.0:
             raise ValueError(f"NeighbourList: rcut must be positive, got {rcut}")
         if not skin >= 0.0:
-            raise ValueError(f"NeighbourList: skin must be >= 0, got {skin}")
+            raise ValueError(f"NeighbourList: skin must be >= 0 (a fraction of rcut), got {skin}")
         self.rcut = rcut
         self.skin = skin
+        self.margin = skin * rcut
         self.same = bool(same)
         if half and not self.same:
             raise ValueError("NeighbourList: a half list joins one set to itself (same=True)")
@@ -671,7 +675,7 @@ class NeighbourList:
         x_dst = _as_positions(x_dst, dim, "x_dst")
         if x_dst.shape != self._x_dst0.shape:
             return True
-        lim2 = (0.5 * self.skin) ** 2
+        lim2 = (0.5 * self.margin) ** 2
         if x_dst.shape[0] and _max_disp2(x_dst, self._x_dst0) > lim2:
             return True
         if x_src is x_dst and self._x_src0 is self._x_dst0:
@@ -690,7 +694,7 @@ class NeighbourList:
         """
         if self.offsets is None:
             return True
-        lim2 = (0.5 * self.skin) ** 2
+        lim2 = (0.5 * self.margin) ** 2
         disp2 = _max_disp2_parallel if (self.parallel and numba.get_num_threads() > 1) else _max_disp2
         if x_dst.shape[0] and disp2(x_dst, self._x_dst0) > lim2:
             return True
@@ -703,7 +707,7 @@ class NeighbourList:
         if not force and not self.needs_rebuild(x_dst, x_src, length, periodic):
             return False
         self.offsets, self.indices = build_csr(x_dst, x_src, lo, length, periodic,
-                                               self.rcut + self.skin, self.same,
+                                               self.rcut + self.margin, self.same,
                                                self.parallel and numba.get_num_threads() > 1, cap=self._cap,
                                                half=self.half)
         # the next build's slab: the longest row now plus a margin for the particles that gather
@@ -716,7 +720,7 @@ class NeighbourList:
         self._x_src0 = (self._x_dst0 if x_src is x_dst
                         else _as_positions(x_src, dim, "x_src").copy())
         self.plain = plain_rows(self.offsets, self.indices, self._x_dst0, self._x_src0, length, periodic,
-                                _PLAIN_SLACK * self.skin)
+                                _PLAIN_SLACK * self.margin)
         self._length0 = length.copy()
         self._periodic0 = np.asarray(periodic, dtype=np.uint8).reshape(-1).copy()
         self.n_builds += 1
@@ -790,6 +794,7 @@ class TransposedList:
             raise ValueError("TransposedList: the forward list joins a set to itself; it is its own transpose")
         self.forward = forward
         self.rcut, self.skin, self.same, self.parallel = forward.rcut, forward.skin, False, forward.parallel
+        self.margin = forward.margin
         self.half = False
         self.offsets = None
         self.indices = None
@@ -813,7 +818,7 @@ class TransposedList:
         self.offsets, self.indices = _transpose_csr(fw.offsets, fw.indices, np.asarray(x_dst).shape[0])
         # the forward build's positions: what the forward list's skin check measures moves from
         self.plain = plain_rows(self.offsets, self.indices, fw._x_src0, fw._x_dst0, fw._length0, fw._periodic0,
-                                _PLAIN_SLACK * self.skin)
+                                _PLAIN_SLACK * self.margin)
         self._seen = fw.n_builds
         self.n_builds += 1
         return True

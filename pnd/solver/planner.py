@@ -183,7 +183,7 @@ def compile_plan(graph, dt: float, asked: dict, parallel, skin: float) -> Build:
         args = (nl, graph.nodes[key[1]].fields["x"], graph.nodes[key[0]].fields["x"], box.lo, box.length,
                 box.periodic_mask)
         how = (f"transpose of {key[1]} -> {key[0]}" if getattr(nl, "forward", None) is not None
-               else f"cell list, cutoff {key[2]:g} m + skin {nl.skin:g} m" + (", half (j > i)" if nl.half else ""))
+               else f"cell list, cutoff {key[2]:g} m + skin {nl.margin:g} m" + (", half (j > i)" if nl.half else ""))
         call = functools.partial(_refresh_if_stale, *args)
         steps.append(PlanStep("neighbours", "physics", f"{key[0]} -> {key[1]}", how, ("x",), (), (call,), (call,)))
         nl_args.append(args)

@@ -185,11 +185,11 @@ def test_empty_and_single():
         o, i = build_csr(one, one, lo, length, per, 0.1, False, parallel)
         np.testing.assert_array_equal(o, [0, 1])
         np.testing.assert_array_equal(i, [0])
-    nl = NeighbourList(0.1, 0.02, same=True)
+    nl = NeighbourList(0.1, 0.2, same=True)  # skin: a fraction of rcut, 0.02 m
     assert nl.update(e, e, lo, length, per) is True
     assert nl.update(e, e, lo, length, per) is False
     assert nl.mean_neighbours() == 0.0
-    nl = NeighbourList(0.1, 0.02, same=True)
+    nl = NeighbourList(0.1, 0.2, same=True)  # skin: a fraction of rcut, 0.02 m
     assert nl.update(one, one, lo, length, per)
     assert nl.offsets.tolist() == [0, 0] and nl.mean_neighbours() == 0.0
 
@@ -208,11 +208,11 @@ def test_neighbour_list_skin(same):
     rcut, skin = 0.1, 0.04
     x = rng.random((800, 3)) * length
     y = x if same else rng.random((500, 3)) * length
-    nl = NeighbourList(rcut, skin, same=same)
+    nl = NeighbourList(rcut, skin / rcut, same=same)
     assert nl.needs_rebuild(x, y, length, per)
     assert nl.update(x, y, lo, length, per) is True
     assert nl.n_builds == 1
-    o_full, i_full = brute_csr(x, y, length, per, rcut + skin, same)
+    o_full, i_full = brute_csr(x, y, length, per, rcut + nl.margin, same)
     np.testing.assert_array_equal(nl.offsets, o_full)
     np.testing.assert_array_equal(nl.indices, i_full)
     assert nl.mean_neighbours() == pytest.approx(i_full.size / x.shape[0])
@@ -267,8 +267,8 @@ def test_neighbour_list_parallel_matches_serial():
     rng = np.random.default_rng(5)
     lo, length, per = np.zeros(2), np.ones(2), np.array([1, 1], np.uint8)
     x = rng.random((1000, 2))
-    a = NeighbourList(0.05, 0.01, same=True, parallel=False)
-    b = NeighbourList(0.05, 0.01, same=True, parallel=True)
+    a = NeighbourList(0.05, 0.2, same=True, parallel=False)
+    b = NeighbourList(0.05, 0.2, same=True, parallel=True)
     a.update(x, x, lo, length, per)
     b.update(x, x, lo, length, per)
     np.testing.assert_array_equal(a.offsets, b.offsets)

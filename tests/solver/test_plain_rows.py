@@ -32,9 +32,9 @@ def test_plain_rows_match_their_definition(same):
     x = rng.random((900, 3)) * L
     x[::5, 0] += L[0] * rng.integers(-3, 4, x[::5].shape[0])  # unwrapped: whole box lengths away
     y = x if same else rng.random((700, 3)) * L - np.array([2.0, 0.0, 0.0])
-    nl = NeighbourList(0.1, 0.03, same=same, half=same)
+    nl = NeighbourList(0.1, 0.3, same=same, half=same)
     nl.update(x, y, lo, L, per)
-    margin = neighbours._PLAIN_SLACK * nl.skin
+    margin = neighbours._PLAIN_SLACK * nl.margin
     want = _definition(nl.offsets, nl.indices, x, y, L, per, margin)
     np.testing.assert_array_equal(nl.plain, want)
     assert 0 < want.mean() < 1  # both kinds of row are there
@@ -43,7 +43,7 @@ def test_plain_rows_match_their_definition(same):
         tr.update(y, x, lo, L, per)
         np.testing.assert_array_equal(tr.plain, _definition(tr.offsets, tr.indices, y, x, L, per, margin))
     # no periodic axis: every row is plain
-    nl2 = NeighbourList(0.1, 0.03, same=same)
+    nl2 = NeighbourList(0.1, 0.3, same=same)
     nl2.update(x, y, lo, L, np.zeros(3, np.uint8))
     assert nl2.plain.all()
 
