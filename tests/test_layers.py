@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[1] / "pnd"
 KINDS = ["edges", "sph", "heat", "nodes", "scenes/peristalsis/damping.py", "scenes/peristalsis/stop.py"]
 SOLVER_VOCABULARY = {"pnd.solver.geometry", "pnd.solver.stability"}
 # packages whose numpy code is checked for the floor(d / L + 0.5) fold as well
-FLOOR_CHECKED = ["edges", "sph", "heat", "nodes", "scenes", "viz", "testing", "solver/stability.py", "periodic.py"]
+FLOOR_CHECKED = ["edges", "sph", "heat", "nodes", "scenes", "viz", "testing", "topology", "solver/stability.py", "periodic.py"]
 
 
 def _files(parts):

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from pnd.periodic import min_image_np
+
 
 def to_networkx(graph, per_entity: bool = False):
     """A ``networkx.MultiDiGraph`` of the scene.
@@ -56,11 +58,7 @@ def to_networkx(graph, per_entity: bool = False):
                     G.add_edge((s.set.name, int(a)), (d.set.name, int(b)), weight=float(W[cb, ca]), **rel)
         else:
             xs, xd = s.set.fields["x"], d.set.fields["x"]
-            dx = xd[:, None, :] - xs[None, :, :]
-            L = box.length
-            for ax in range(graph.dim):
-                if box.periodic[ax]:
-                    dx[..., ax] -= L[ax] * np.floor(dx[..., ax] / L[ax] + 0.5)
+            dx = min_image_np(xd[:, None, :] - xs[None, :, :], box.length, box.periodic, ties="up")
             r = np.sqrt((dx ** 2).sum(-1))
             close = r < es.law.cutoff
             if s.set is d.set:
