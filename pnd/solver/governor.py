@@ -10,8 +10,8 @@ and then runs one short chunk at the other thread count (all of numba's threads,
 is clearly faster (by :attr:`ThreadGovernor.margin`) in :attr:`ThreadGovernor.confirm` probes in a
 row, it switches.  A probe that loses doubles the
 wait before the next one (from :attr:`ThreadGovernor.first_wait_s` to :attr:`ThreadGovernor.max_wait_s`),
-so a loaded machine costs at most one short probe every few seconds; a chunk much slower than the
-recent ones (load just arrived) probes at once.
+so a loaded machine costs at most one short probe every few seconds; on all threads, a chunk much
+slower than the recent ones (load just arrived) probes at once.
 
 Switching changes the speed, never a bit of the result: while the governor runs, the one-thread
 chunks run the *threaded* loops on one thread (numba runs a parallel loop's iterations on the
@@ -56,6 +56,8 @@ class ThreadGovernor:
         A chunk this many times slower per tick than the current count's recent median probes at once.
     confirm : int
         Probes in a row that must win before the count changes.
+    min_ticks, min_probe_ticks : int
+        The fewest ticks in a timed chunk and in a probe, for scenes whose ticks last longer than a chunk.
     """
 
     chunk_s = 0.02
@@ -64,6 +66,8 @@ class ThreadGovernor:
     margin = 0.9
     jump = 1.5
     confirm = 2
+    min_ticks = 4
+    min_probe_ticks = 3
 
     def __init__(self, n_max: int, clock: Callable[[], float] = time.perf_counter) -> None:
         self.clock = clock
@@ -95,7 +99,9 @@ class ThreadGovernor:
             mode = self._other() if probing else self.current
             est = self._median(mode) or cur
             budget = self.chunk_s / 2 if probing else self.chunk_s
-            m = 1 if est is None else max(1, min(n - done, int(budget / max(est, 1e-9))))
+            least = self.min_probe_ticks if probing else self.min_ticks  # one tick alone says little:
+            # neighbour rebuilds and neuron ticks make single ticks of heavy scenes differ by 2-3x
+            m = 1 if est is None else min(n - done, max(least, int(budget / max(est, 1e-9))))
             set_threads(mode)
             t0 = self.clock()
             k = ticks(m)
@@ -120,8 +126,11 @@ class ThreadGovernor:
                     self.wait_s = min(2 * self.wait_s, self.max_wait_s)
                     self.next_probe = self.clock() + self.wait_s
             else:
-                if cur is not None and per > self.jump * cur and self.n_max > 1:
-                    self.next_probe = 0.0  # the machine changed: look at the other count now
+                # a slower chunk on all threads: load may have arrived, look at one thread now.  On one
+                # thread a slower chunk says nothing useful (more threads would only be slower still),
+                # and a scene whose ticks differ (neighbour rebuilds, neuron ticks) would probe in vain
+                if self.current == self.n_max > 1 and cur is not None and per > self.jump * cur:
+                    self.next_probe = 0.0
                     self.wait_s = self.first_wait_s
                     self.recent[mode].clear()
                 self.recent[mode].append(per)

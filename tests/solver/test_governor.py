@@ -108,6 +108,8 @@ class Flapper(ThreadGovernor):
     first_wait_s = 0.0
     max_wait_s = 0.0
     chunk_s = 1e-9  # one tick per chunk
+    min_ticks = 1
+    min_probe_ticks = 1
 
 
 def _sph_box():
