@@ -10,22 +10,26 @@ import numpy as np
 
 import pnd
 from pnd.edges.base import EdgeKind, positive
+from pnd.edges.layout import by_name
+
+PARAMS = ("eps", "sig", "rc", "u_rc")  # what params() returns, by name
 
 
 @numba.njit(inline="always")
+@by_name(acc=("f",), p=PARAMS)
 def lj_pair(i, j, e, d, r, src, dst, ef, p, acc):
-    eps, sig = p[0], p[1]
     if r > 0.0:
-        s6 = (sig / r) ** 6
-        mag = 24.0 * eps * (2.0 * s6 * s6 - s6) / (r * r)  # -dU/dr / r
+        s6 = (p.sig / r) ** 6
+        mag = 24.0 * p.eps * (2.0 * s6 * s6 - s6) / (r * r)  # -dU/dr / r
         for c in range(len(d)):
-            acc[0][i, c] += mag * d[c]
+            acc.f[i, c] += mag * d[c]
 
 
 @numba.njit(inline="always")
+@by_name(acc=("u",), p=PARAMS)
 def lj_energy(i, j, e, d, r, src, dst, ef, p, acc):
-    s6 = (p[1] / r) ** 6
-    acc[0][i] += 0.5 * (4.0 * p[0] * (s6 * s6 - s6) - p[3])  # half per visit, shifted to 0 at the cutoff
+    s6 = (p.sig / r) ** 6
+    acc.u[i] += 0.5 * (4.0 * p.eps * (s6 * s6 - s6) - p.u_rc)  # half per visit, shifted to 0 at the cutoff
 
 
 class LennardJones(EdgeKind):
