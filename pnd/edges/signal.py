@@ -43,31 +43,31 @@ def _synapse_pair(i, j, e, d, r, src, dst, ef, p, acc):
     acc.z[i] += ef.w[e] * src.a[j]
 
 
-NEURON = {"dst": ("z", "b"), "acc": ("a",)}
+NEURON_IN, NEURON_OUT = ("z", "b"), ("a",)
 """What an activation reads (input z, bias b) and sets (activation a)."""
 
 
 @njit(inline="always")
-@by_name(**NEURON)
+@by_name(dst=NEURON_IN, acc=NEURON_OUT)
 def _relu(i, e, dst, ef, p, acc, L, per):
     v = dst.z[i] + dst.b[i]
     acc.a[i] = v if v > 0.0 else 0.0
 
 
 @njit(inline="always")
-@by_name(**NEURON)
+@by_name(dst=NEURON_IN, acc=NEURON_OUT)
 def _linear(i, e, dst, ef, p, acc, L, per):
     acc.a[i] = dst.z[i] + dst.b[i]
 
 
 @njit(inline="always")
-@by_name(**NEURON)
+@by_name(dst=NEURON_IN, acc=NEURON_OUT)
 def _tanh(i, e, dst, ef, p, acc, L, per):
     acc.a[i] = math.tanh(dst.z[i] + dst.b[i])
 
 
 @njit(inline="always")
-@by_name(**NEURON)
+@by_name(dst=NEURON_IN, acc=NEURON_OUT)
 def _sigmoid(i, e, dst, ef, p, acc, L, per):
     acc.a[i] = 1.0 / (1.0 + math.exp(-(dst.z[i] + dst.b[i])))
 

@@ -158,19 +158,19 @@ def closest_on_triangle(px, py, pz, bx, by, bz, cx, cy, cz):
     return bx * v + cx * w, by * v + cy * w, bz * v + cz * w, 1.0 - v - w, v, w
 
 
-CONTACT = {"src": ("x", "own"), "acc": ("close", "over", "tri", "w", "n"),
-           "p": ("r0", "reach2", "L0", "L1", "L2", "per0", "per1", "per2")}
+CONTACT_SRC, CONTACT_ACC = ("x", "own"), ("close", "over", "tri", "w", "n")
+CONTACT_P = ("r0", "reach2", "L0", "L1", "L2", "per0", "per1", "per2")
 """What :class:`SurfaceContact`'s pair reads (membrane positions and owned facets), writes (the
 fluid's nearest-surface fields) and its parameters (r0 (m), reach^2 (m^2), box lengths (m), periodic
 flags; in 2D the last of each is absent)."""
-CONTACT_2D = {**CONTACT, "p": ("r0", "reach2", "L0", "L1", "per0", "per1")}
+CONTACT_P_2D = ("r0", "reach2", "L0", "L1", "per0", "per1")
 
 
 @functools.cache
 def _contact_pair(dim):
     if dim == 2:
         @njit(inline="always")
-        @by_name(**CONTACT_2D)
+        @by_name(src=CONTACT_SRC, acc=CONTACT_ACC, p=CONTACT_P_2D)
         def pair(i, j, e, d, r, src, dst, ef, p, acc):
             xm, own = src.x, src.own
             close, over, tri, wt, nrm = acc.close, acc.over, acc.tri, acc.w, acc.n
@@ -198,7 +198,7 @@ def _contact_pair(dim):
         return pair
 
     @njit(inline="always")
-    @by_name(**CONTACT)
+    @by_name(src=CONTACT_SRC, acc=CONTACT_ACC, p=CONTACT_P)
     def pair(i, j, e, d, r, src, dst, ef, p, acc):
         xm, own = src.x, src.own
         close, over, tri, wt, nrm = acc.close, acc.over, acc.tri, acc.w, acc.n

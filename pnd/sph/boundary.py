@@ -111,13 +111,13 @@ class WallBoundary(SPHKind):
         return {"h": self.h} | ({} if self.g is None else {"|g|": float(np.linalg.norm(self.g))})
 
 
-WALL_STATE = {"dst": ("ws", "wp", "vw", "wv"), "acc": ("p", "rho", "v"), "p": ("rho0", "B")}
+WALL_IN, WALL_OUT, WALL_P = ("ws", "wp", "vw", "wv"), ("p", "rho", "v"), ("rho0", "B")
 """What a wall's state update reads (the sums of :class:`WallBoundary`, the wall's own velocity)
 and sets (its pressure, density and velocity seen by the fluid)."""
 
 
 @njit(inline="always")
-@by_name(**WALL_STATE)
+@by_name(dst=WALL_IN, acc=WALL_OUT, p=WALL_P)
 def _wall_state_ghost(i, e, dst, ef, p, acc, L, per):
     ws = dst.ws[i]
     v = acc.v
@@ -135,7 +135,7 @@ def _wall_state_ghost(i, e, dst, ef, p, acc, L, per):
 
 
 @njit(inline="always")
-@by_name(**WALL_STATE)
+@by_name(dst=WALL_IN, acc=WALL_OUT, p=WALL_P)
 def _wall_state_plain(i, e, dst, ef, p, acc, L, per):
     ws = dst.ws[i]
     v = acc.v
