@@ -109,13 +109,27 @@ class NetworkRunner:
             out_arr[out_idx] = y
 
     def layer_calls(self) -> list:
-        """One callable per layer, in order (the steps of the plan): each runs its layer without autograd."""
-        def call(layer):
+        """One callable per layer, in order (the steps of the plan), run without autograd: the first
+        switches it off, the last (or a layer that raises) restores it.  Once per pass, not per layer:
+        a ``no_grad`` context costs about 1.5 us, a tenth of the 10-50-50-10 network's whole pass."""
+        torch = self.torch
+        last = len(self._plan) - 1
+        prev = [True]
+
+        def call(k, layer):
             def run():
-                with self.torch.no_grad():
+                if k == 0:
+                    prev[0] = torch.is_grad_enabled()
+                    torch.set_grad_enabled(False)
+                try:
                     self._layer(*layer)
+                except BaseException:
+                    torch.set_grad_enabled(prev[0])
+                    raise
+                if k == last:
+                    torch.set_grad_enabled(prev[0])
             return run
-        return [call(layer) for layer in self._plan]
+        return [call(k, layer) for k, layer in enumerate(self._plan)]
 
     def describe(self) -> list[str]:
         out = []

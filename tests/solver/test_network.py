@@ -245,3 +245,33 @@ def test_activation_node_update_equals_torch(act):
     z = torch.from_numpy(1.5 * w + 0.25)
     want = {"relu": torch.relu, "linear": lambda v: v, "tanh": torch.tanh, "sigmoid": torch.sigmoid}[act](z).numpy()
     np.testing.assert_allclose(g["out"]["a"], want, rtol=1e-14, atol=1e-15)
+
+
+def test_the_neuron_pass_leaves_autograd_as_it_found_it():
+    import torch
+
+    from pnd.solver.network import NetworkRunner
+
+    g = pnd.Graph(dim=3)
+    for name, n in (("in", 3), ("h", 4), ("out", 2)):
+        g.add_nodes(name, pnd.Neuron, n=n)
+    g.connect("in", "signal", "h", pnd.Dense("relu"))
+    g.connect("h", "signal", "out", pnd.Dense("linear"))
+    runner = NetworkRunner([es for es in g.edges.values()])
+    calls = runner.layer_calls()
+    for mode in (True, False):
+        torch.set_grad_enabled(mode)
+        for c in calls:
+            c()
+        assert torch.is_grad_enabled() is mode  # restored after the last layer
+    torch.set_grad_enabled(True)
+    calls[0]()
+    assert not torch.is_grad_enabled()  # inside the pass
+
+    def broken(*layer):
+        raise RuntimeError("a layer that fails")
+
+    runner._layer = broken  # the next layer raises: autograd comes back all the same
+    with pytest.raises(RuntimeError):
+        calls[1]()
+    assert torch.is_grad_enabled()
