@@ -188,6 +188,44 @@ class PeristalsisEnv(gym.Env):
             raise gym.error.ClosedEnvironmentError(f"PeristalsisEnv.{what}: the environment is closed")
 
     # -- gymnasium API ---------------------------------------------------------------
+    # -- the task protocol (pnd.learn.task.Task): pnd's generic DQN trainer takes the env itself --------
+    @property
+    def task(self):
+        """The env's scene as the generic trainer's task (:class:`pnd.scenes.peristalsis.training.PeristalsisTask`):
+        ``DQNTrainer(env, options)`` trains the same network, episode for episode, as on that task."""
+        if getattr(self, "_task", None) is None:
+            from pnd.scenes.peristalsis.training import PeristalsisTask
+
+            self._task = PeristalsisTask(self.scene)
+        return self._task
+
+    name = property(lambda self: self.task.name)
+    title = property(lambda self: self.task.title)
+    network = property(lambda self: self.task.network)
+    n_actions = property(lambda self: self.task.n_actions)
+    obs_dim = property(lambda self: self.task.obs_dim)
+    rest = property(lambda self: self.task.rest)
+    continues = property(lambda self: self.task.continues)
+    columns = property(lambda self: self.task.columns)
+    score = property(lambda self: self.task.score)
+    score_label = property(lambda self: self.task.score_label)
+
+    def fingerprint(self) -> dict:
+        return self.task.fingerprint()
+
+    def episode(self, policy, start, learn=None):
+        """One training episode of the trainer's kind (a whole episode, not a Gymnasium step)."""
+        return self.task.episode(policy, start, learn)
+
+    def progress(self, rec) -> str:
+        return self.task.progress(rec)
+
+    def summary(self, rows) -> dict:
+        return self.task.summary(rows)
+
+    def augment(self, obs, action, next_obs):
+        return self.task.augment(obs, action, next_obs)
+
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
         """Start an episode.  ``options``: ``{"start": "rest" | "continue", "noise": m/s}``.
 

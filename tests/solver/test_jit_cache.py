@@ -107,7 +107,13 @@ def _three(x):
     return 3.0 * x
 
 
-def test_fingerprint_follows_what_the_kernel_is_made_of():
+@pytest.fixture
+def fresh(monkeypatch):
+    """pnd's files as this process imported them (an edit of the tree while tests run would turn caching off)."""
+    monkeypatch.setattr(jit._TREE, "fresh", lambda: True)
+
+
+def test_fingerprint_follows_what_the_kernel_is_made_of(fresh):
     a, b = _factory(_two, 1.0), _factory(_two, 1.0)
     assert jit.fingerprint(a) == jit.fingerprint(b)  # two closures of the same make: one kernel
     assert jit.fingerprint(_factory(_three, 1.0)) != jit.fingerprint(a)  # another function in a cell
@@ -121,7 +127,7 @@ def test_fingerprint_follows_what_the_kernel_is_made_of():
     assert jit.fingerprint(_factory(_two, Opaque())) is None  # nothing stable to key on: not cached
 
 
-def test_kernels_of_one_name_never_share_a_file(tmp_path, monkeypatch):
+def test_kernels_of_one_name_never_share_a_file(tmp_path, monkeypatch, fresh):
     monkeypatch.setenv("PND_CACHE_DIR", str(tmp_path))
     ks = [_factory(_two, 1.0), _factory(_three, 1.0), _factory(_two, 7.0)]
     x = np.array([2.0])
@@ -135,7 +141,7 @@ def test_kernels_of_one_name_never_share_a_file(tmp_path, monkeypatch):
     assert c0.load("some key") is None
 
 
-def test_the_cache_can_be_turned_off(tmp_path, monkeypatch):
+def test_the_cache_can_be_turned_off(tmp_path, monkeypatch, fresh):
     monkeypatch.setenv("PND_CACHE_DIR", "off")
     assert jit.cache_dir() is None
     k = _factory(_two, 3.0)
