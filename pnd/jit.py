@@ -85,14 +85,23 @@ class _Tree:
 
     def __init__(self) -> None:
         self.root = Path(__file__).resolve().parent
-        self.stamps = _tree_stamps(self.root)
-        h = hashlib.sha256()
-        for p in self.stamps:
-            h.update(os.path.relpath(p, self.root).encode())
-            h.update(_hash_of_file(p))
-        self.digest = h.digest()
+        self.stamps = _tree_stamps(self.root)  # only stats at import: the contents are read at the first compile
+        self._digest: bytes | None = None
         self._checked = 0.0
         self._fresh = True
+
+    @property
+    def digest(self) -> bytes:
+        # read later than the stamps, but only used while fresh(): the files are still those stamped
+        if self._digest is None:
+            h = hashlib.sha256()
+            for p in self.stamps:
+                h.update(os.path.relpath(p, self.root).encode())
+                h.update(_hash_of_file(p))
+            self._digest = h.digest()
+            if _tree_stamps(self.root) != self.stamps:  # a file changed while it was read
+                self._fresh = False
+        return self._digest
 
     def fresh(self) -> bool:
         """Whether pnd's files are still those this process started with (re-checked at most once a second)."""
@@ -212,10 +221,11 @@ def _value(v, h, memo) -> None:
 def fingerprint(fn) -> str | None:
     """Hex digest that changes whenever what ``fn`` compiles to may change; ``None`` if it cannot be had
     (something in it without a stable description, or pnd's files changed since this process started)."""
+    tree = _pnd_tree_hash()  # first: reading the tree may find it changed
     if not _TREE.fresh():
         return None
     h = hashlib.sha256()
-    h.update(_pnd_tree_hash())
+    h.update(tree)
     h.update(f"numba {numba.__version__} numpy {np.__version__} py {sys.version}".encode())
     try:
         _value(fn, h, {})
