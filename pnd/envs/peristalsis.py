@@ -201,7 +201,6 @@ class PeristalsisEnv(gym.Env):
 
     name = property(lambda self: self.task.name)
     title = property(lambda self: self.task.title)
-    network = property(lambda self: self.task.network)
     n_actions = property(lambda self: self.task.n_actions)
     obs_dim = property(lambda self: self.task.obs_dim)
     rest = property(lambda self: self.task.rest)
