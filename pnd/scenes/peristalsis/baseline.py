@@ -28,7 +28,9 @@ Top level: ``fluid_particles``, ``membrane_particles``,
 ``effective_viscosity_Pa_s`` (the shear wave of
 :func:`pnd.scenes.peristalsis.viscosity.preset_shear_wave` run with the
 viscosity the built scene gives its fluid, on a perfect lattice at the
-preset's resolution; ``effective_viscosity_method`` says so), ``wall_s`` (s).
+preset's resolution; ``effective_viscosity_method`` says so),
+``pumping_bound_D_by_hold`` (the largest D energy conservation allows a wave of each hold at the
+preset's viscosity, :func:`pnd.scenes.peristalsis.bound.pumping_bound`), ``wall_s`` (s).
 """
 from __future__ import annotations
 
@@ -250,6 +252,9 @@ def baseline(preset="tiny", policies=("wave",), seeds: int = 3, holds=(1, 2, 3),
                                                   f"given ({mu:.4g} Pa s); not measured")
         top["viscosity_asked_Pa_s"] = p.mu
         top["viscosity_given_Pa_s"] = mu
+        from pnd.scenes.peristalsis.bound import pumping_bound
+
+        top["pumping_bound_D_by_hold"] = {str(int(h)): pumping_bound(p, int(h))["D_max"] for h in holds}
     top["surface_overreach"] = max(sc.overreach() for sc in [scene, *scenes.values()])
     result = {**top, **res, "wall_s": time.perf_counter() - t0}
     if out is not None:
