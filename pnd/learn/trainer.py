@@ -142,7 +142,9 @@ class TrainOptions:
     weights (torch) and the agent's numpy Generator; checkpoint_every:
     episodes between checkpoints; out: output directory; progress: tqdm bar;
     updates_per_step: gradient steps per action; symmetry: train on the
-    task's ``augment`` transitions too.
+    task's ``augment`` transitions too; workers: processes collecting
+    episodes (1: in the trainer's own process, as always; N > 1: policy lag
+    N, :mod:`pnd.learn.parallel`; the run depends on N, not on timing).
     """
 
     episodes: int = 300
@@ -152,6 +154,7 @@ class TrainOptions:
     progress: bool = True
     updates_per_step: int = 1
     symmetry: bool = False
+    workers: int = 1
 
 
 def check_options(options) -> None:
@@ -163,6 +166,9 @@ def check_options(options) -> None:
         raise TrainingError(f"updates_per_step must be >= 1, got {options.updates_per_step!r}")
     if options.checkpoint_every < 1:
         raise TrainingError(f"checkpoint_every must be >= 1, got {options.checkpoint_every!r}")
+    w = getattr(options, "workers", 1)
+    if isinstance(w, bool) or not isinstance(w, (int, np.integer)) or w < 1:
+        raise TrainingError(f"workers must be a positive integer, got {w!r}")
 
 
 def _plain(v):
@@ -194,6 +200,11 @@ class DQNTrainer:
         from pnd.learn.torch_setup import set_torch_threads
 
         check_options(options)
+        self.workers = int(getattr(options, "workers", 1))
+        if self.workers > 1:
+            from pnd.learn.parallel import check_parallel
+
+            check_parallel(task, self.workers)  # before the agent or any worker exists
         self.opt = options
         self.task = task
         set_torch_threads(1)  # networks of tens of neurons: one intra-op thread is fastest (pnd.learn.torch_setup)
@@ -206,16 +217,20 @@ class DQNTrainer:
         self.rows: list[dict] = []
         self.out = os.fspath(options.out)
         self.wall_s = 0.0
-        self._good = None  # (episodes, agent state, start state, wall_s) at the end of the last finished episode
+        self._good = None  # (episodes, agent state, start state, wall_s, lag) at the end of the last finished episode
+        self._lag: dict | None = None  # workers > 1: {learnt episodes: numpy weights} the episodes in flight need
 
     # -- identity ----------------------------------------------------------------------
     def fingerprint(self) -> dict:
         """What must agree for a checkpoint to be resumed: the task's own, DQN config, seed, network."""
         net = [[int(m.in_features), int(m.out_features)] for m in self.agent.q_net.modules()
                if m.__class__.__name__ == "Linear"]
-        return {"format": FORMAT_VERSION, **_plain(self.task.fingerprint()), "dqn": _plain(self.dqn.to_dict()),
-                "seed": int(self.opt.seed), "network": net, "n_actions": int(self.task.n_actions),
-                "updates_per_step": int(self.opt.updates_per_step), "symmetry": bool(self.opt.symmetry)}
+        fp = {"format": FORMAT_VERSION, **_plain(self.task.fingerprint()), "dqn": _plain(self.dqn.to_dict()),
+              "seed": int(self.opt.seed), "network": net, "n_actions": int(self.task.n_actions),
+              "updates_per_step": int(self.opt.updates_per_step), "symmetry": bool(self.opt.symmetry)}
+        if self.workers > 1:  # absent for 1: checkpoints of in-process runs are as they always were
+            fp["workers"] = self.workers
+        return fp
 
     # -- policy and learning -----------------------------------------------------------
     def _policy(self, obs, q):
@@ -240,15 +255,26 @@ class DQNTrainer:
 
     def _keep(self):
         """The training state now, in a form that later episodes do not change (rows are only appended)."""
-        return len(self.rows), self.agent.state_dict(), self.start_state, float(self.wall_s)
+        # the window's arrays are never changed once stored (new ones replace them): a shallow copy keeps it
+        lag = None if self._lag is None else dict(self._lag)
+        return len(self.rows), self.agent.state_dict(), self.start_state, float(self.wall_s), lag
 
     def _state_of(self, kept) -> dict:
         import torch
 
-        n, agent, start, wall = kept
+        n, agent, start, wall, lag = kept
         scene_state = {k: (torch.from_numpy(np.array(v)) if isinstance(v, np.ndarray) else v) for k, v in start.items()}
-        return {"agent": agent, "episode": n, "rows": _plain(self.rows[:n]), "scene_state": scene_state,
-                "wall_s": wall}
+        st = {"agent": agent, "episode": n, "rows": _plain(self.rows[:n]), "scene_state": scene_state,
+              "wall_s": wall}
+        if self.workers > 1:
+            from pnd.learn.parallel import lag_state, lag_index
+            from pnd.learn.workers import to_numpy
+
+            # before the first episode the window is the initial weights (not yet made by the collection)
+            win = lag if lag is not None else {n: to_numpy(agent["q_net"])}
+            st["parallel"] = lag_state({m: w for m, w in win.items() if m >= lag_index(n, self.workers)},
+                                       self.workers)
+        return st
 
     def load_state_dict(self, st: dict) -> None:
         self.agent.load_state_dict(st["agent"])
@@ -257,6 +283,10 @@ class DQNTrainer:
             raise CheckpointError("checkpoint is inconsistent: episode counter and history disagree")
         self.start_state = {k: (v.numpy().copy() if hasattr(v, "numpy") else v) for k, v in st["scene_state"].items()}
         self.wall_s = float(st.get("wall_s", 0.0))
+        if self.workers > 1:
+            from pnd.learn.parallel import lag_from_state
+
+            self._lag = lag_from_state(st.get("parallel"), self.workers, len(self.rows))
 
     def checkpoint_path(self) -> str:
         return os.path.join(self.out, CHECKPOINT)
@@ -276,6 +306,11 @@ class DQNTrainer:
     def resume(self) -> int:
         """Load ``out/checkpoint.pt`` (CheckpointError if missing, corrupt or of another configuration)."""
         path = self.checkpoint_path()
+        saved = int(read_fingerprint(path).get("workers", 1))
+        if saved != self.workers:
+            raise CheckpointError(f"checkpoint {path!r} was written by a run with workers = {saved}, this run has "
+                                  f"workers = {self.workers}: the episodes depend on the worker count (policy lag, "
+                                  f"pnd.learn.parallel); resume with workers = {saved} (--workers {saved})")
         st = load_checkpoint(path, expect_fingerprint=_plain(self.fingerprint()))
         try:
             # a fingerprint that matches does not prove the tensors do (an edited or foreign file)
@@ -386,23 +421,37 @@ class DQNTrainer:
         self._write_csv()
         if not self.rows:
             self.save_snapshot()
+        par, start_s = None, 0.0
         try:
+            if self.workers > 1 and len(self.rows) < target:
+                from pnd.learn.parallel import ParallelCollection
+
+                t0 = time.perf_counter()
+                par = ParallelCollection(self, target)  # starts the workers (counted in the first episode's time)
+                start_s = time.perf_counter() - t0
             while len(self.rows) < target:
                 e = len(self.rows)
                 eps = self.agent.epsilon
                 t0 = time.perf_counter()
-                try:
-                    rec, end = self.task.episode(self._policy, self.start_state, self._learn)
-                except Exception as exc:
-                    from pnd.errors import PndError
+                if par is not None:
+                    rec, end = par.episode(e)  # waits for episode e, learns its transitions
+                else:
+                    try:
+                        rec, end = self.task.episode(self._policy, self.start_state, self._learn)
+                    except Exception as exc:
+                        from pnd.errors import PndError
 
-                    if isinstance(exc, (PndError, TrainingError)):
-                        raise TrainingError(f"episode {e}: {str(exc).splitlines()[0]}") from None
-                    raise
+                        if isinstance(exc, (PndError, TrainingError)):
+                            raise TrainingError(f"episode {e}: {str(exc).splitlines()[0]}") from None
+                        raise
                 self._check_finite(e)
                 dt = time.perf_counter() - t0
+                if par is not None and start_s:
+                    dt, start_s = dt + start_s, 0.0
                 self.wall_s += dt
                 self.agent.end_episode()
+                if par is not None:
+                    par.learnt(e)  # the weights after episode e go to episode e + workers
                 if getattr(self.task, "continues", False):
                     self.start_state = end
                 row = {"episode": e, "epsilon": eps, **{k: rec[k] for k in self.task.columns if k in rec}, "wall_s": dt}
@@ -415,6 +464,8 @@ class DQNTrainer:
                 if len(self.rows) % self.opt.checkpoint_every == 0 or len(self.rows) == target:
                     self.save(self._good)
         finally:
+            if par is not None:
+                par.close()
             if bar is not None:
                 bar.close()
         if not self.rows or len(self.rows) % self.opt.checkpoint_every:

@@ -91,7 +91,8 @@ def check_train_args(a) -> None:
     for flag, v in (("--episodes", a.episodes), ("--checkpoint-every", a.checkpoint_every),
                     ("--epsilon-episodes", a.epsilon_episodes), ("--batch-size", a.batch_size),
                     ("--replay-capacity", a.replay_capacity), ("--target-update", a.target_update),
-                    ("--train-every", a.train_every), ("--updates-per-step", a.updates_per_step)):
+                    ("--train-every", a.train_every), ("--updates-per-step", a.updates_per_step),
+                    ("--workers", getattr(a, "workers", 1))):
         _check_number(flag, v, low=1, integer=True)
     _check_number("--seed", a.seed, low=0, integer=True)
     _check_number("--learning-starts", a.learning_starts, low=0, integer=True)
@@ -157,6 +158,13 @@ def parser(prog: str = "peristalsis") -> argparse.ArgumentParser:
     t.add_argument("--reward-scale", type=float, default=None,
                    help=f"factor on every reward the agent stores (default %(default)s: per preset, {REWARD_SCALE})")
     t.add_argument("--updates-per-step", type=int, default=1, help="gradient steps per observed transition")
+    t.add_argument("--workers", type=int, default=1,
+                   help="processes collecting episodes, each with its own scene (one thread each); 1: in this "
+                        "process, the agent learning after every action. N > 1: episode k runs with the weights "
+                        "the learner had after episode k-N and explores with a stream seeded by (seed, k); the "
+                        "learner learns the episodes in index order while N-1 others run, so the run is "
+                        "reproducible and resumable for a given N (resume with the same N), but differs from N = 1; "
+                        "not with reset=continue")
     t.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     e = sub.add_parser("evaluate", formatter_class=fmt, help="greedy vs random vs travelling wave",
@@ -226,7 +234,11 @@ def train_setup(a):
     ov = _overrides(a.set)
     if a.action_space:
         ov["action_space"] = a.action_space
-    get_preset(a.preset, **dict(ov))  # GraphError on a bad override, before any build
+    preset = get_preset(a.preset, **dict(ov))  # GraphError on a bad override, before any build
+    if getattr(a, "workers", 1) > 1 and preset.reset == "continue":  # before the run directory is touched
+        raise ValueError(f"--workers {a.workers}: preset {a.preset!r} has reset=continue (an episode starts where the "
+                         f"last ended), so episodes cannot be collected ahead in parallel; use --workers 1 or "
+                         f"--set reset=rest")
     cfg = DQNConfig(gamma=a.gamma, lr=a.lr, loss=a.loss, epsilon_start=a.epsilon_start, epsilon_end=a.epsilon_end,
                     epsilon_episodes=pick(a.epsilon_episodes, EPSILON_EPISODES, 30000),
                     replay=not a.no_replay, replay_capacity=pick(a.replay_capacity, REPLAY, d.replay_capacity),
@@ -237,7 +249,7 @@ def train_setup(a):
                     seed=a.seed)
     opt = TrainOptions(preset=a.preset, overrides=ov, episodes=pick(a.episodes, EPISODES, 300), seed=a.seed,
                        checkpoint_every=a.checkpoint_every, out=a.out or f"runs/{a.preset}", progress=not a.no_progress,
-                       updates_per_step=a.updates_per_step,
+                       updates_per_step=a.updates_per_step, workers=getattr(a, "workers", 1),
                        symmetry=SYMMETRY.get(a.preset, False) if a.symmetry is None else a.symmetry)
     return opt, cfg
 
@@ -252,7 +264,8 @@ def _train(a):
         tr = Trainer(opt, cfg)
         s = tr.train(resume=a.resume, run_dir=rd)
     D = s["dimensionless_reward_last"]
-    print(f"trained {s['episodes']} episodes of {s['preset']} in {s['wall_s']:.1f} s ({s['s_per_episode']:.2f} s/episode); "
+    print(f"trained {s['episodes']} episodes of {s['preset']} in {s['wall_s']:.1f} s ({s['s_per_episode']:.2f} s/episode"
+          f"{f', {opt.workers} workers' if opt.workers > 1 else ''}); "
           f"dimensionless reward (last 10%) {'n/a' if D is None else format(D, '.3f')}; leaked max {s['leaked_max']}; "
           f"outputs in {opt.out}")
     return 0

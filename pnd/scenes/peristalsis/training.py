@@ -160,6 +160,11 @@ class PeristalsisTask:
     def fingerprint(self) -> dict:
         return {"preset": self.preset.to_dict()}
 
+    def recipe(self):
+        """``(build_task, kwargs)``: how a worker process rebuilds this task (the preset and the scene's
+        seed; the network's weights travel separately, :mod:`pnd.learn.parallel`)."""
+        return build_task, {"preset": self.preset, "seed": int(self.scene.seed)}
+
     def episode(self, policy, start, learn=None):
         return run_episode(self.scene, policy, start, learn=learn)
 
@@ -181,6 +186,14 @@ class PeristalsisTask:
         """The tube is periodic: a transition shifted by k sections is as valid as the original."""
         for k in range(1, self.preset.n_sections):
             yield np.roll(obs, k), self._shift_action(action, k), np.roll(next_obs, k)
+
+
+def build_task(preset, seed: int = 0) -> PeristalsisTask:
+    """The tube's task built from a :class:`pnd.scenes.peristalsis.presets.Preset` and a scene seed
+    (what :meth:`PeristalsisTask.recipe` names: a worker process calls it; settling included)."""
+    from pnd.scenes import peristalsis
+
+    return PeristalsisTask(peristalsis.Scene(preset, seed=seed), preset)
 
 
 @dataclass
@@ -205,8 +218,13 @@ class Trainer(DQNTrainer):
         check_options(options)  # before the scene is built: a refusal costs nothing
         set_torch_threads(1)
         self.preset = peristalsis.get_preset(options.preset, **dict(options.overrides or {}))
+        if int(getattr(options, "workers", 1)) > 1 and self.preset.reset == "continue":
+            # the generic trainer refuses it too, but only once the scene is built
+            raise TrainingError(f"workers = {options.workers}: preset {self.preset.name!r} has reset='continue' (an "
+                                f"episode starts where the last ended), so episodes cannot be collected ahead in "
+                                f"parallel; use --workers 1 or --set reset=rest")
         self.scene = scene if scene is not None else peristalsis.Scene(self.preset, seed=options.seed)
         super().__init__(PeristalsisTask(self.scene, self.preset), options, dqn)
 
 
-__all__ = ["CSV_COLUMNS", "PeristalsisTask", "TrainOptions", "Trainer", "controller", "run_episode", "wave_speed"]
+__all__ = ["CSV_COLUMNS", "PeristalsisTask", "build_task", "TrainOptions", "Trainer", "controller", "run_episode", "wave_speed"]
