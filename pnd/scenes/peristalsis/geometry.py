@@ -62,6 +62,17 @@ def around_bending_bonds(p):
     return np.stack([idx, np.roll(idx, -2, axis=1)], -1).reshape(-1, 2).astype(np.int64)
 
 
+def ring_triplets(p):
+    """Consecutive triplets around every ring (3D): ``((j, k - 1), (j, k), (j, k + 1))``, vertex in the middle.
+
+    For :func:`pnd.edges.angle.connect_angles`: a ring bent by its angles resists buckling into lobes
+    but not an even contraction (a regular ring's turning angles do not depend on its radius).
+    """
+    n = p.n_around
+    idx = np.arange(n * p.n_along).reshape(p.n_along, n)
+    return np.stack([np.roll(idx, 1, axis=1), idx, np.roll(idx, -1, axis=1)], -1).reshape(-1, 3).astype(np.int64)
+
+
 def fluid_lattice(p):
     """Initial fluid positions (m): a square (2D) / cubic (3D) lattice inside ``radius - fluid_gap``.
 

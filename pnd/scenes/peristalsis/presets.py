@@ -93,7 +93,10 @@ class Preset:
     Bending: ``bend`` (N/m), stiffness of second-neighbour axial bonds
     (:func:`pnd.scenes.peristalsis.geometry.bending_bonds`); ``bend_around``
     (N/m, 3D), of second neighbours around the rings
-    (:func:`pnd.scenes.peristalsis.geometry.around_bending_bonds`); 0 disables them.
+    (:func:`pnd.scenes.peristalsis.geometry.around_bending_bonds`); ``bend_angle``
+    (J, 3D), of the rings' turning angles (:mod:`pnd.edges.angle`, cosine-squared on
+    :func:`pnd.scenes.peristalsis.geometry.ring_triplets`: resists lobes, not an even
+    contraction); 0 disables them.
 
     Damping: ``damping`` (N s/m), Kelvin-Voigt dashpots beside the bonds
     (:mod:`pnd.scenes.peristalsis.damping`); 0 disables them.
@@ -145,6 +148,7 @@ class Preset:
     r_min: float = 0.0
     bend: float = 0.0
     bend_around: float = 0.0
+    bend_angle: float = 0.0
     damping: float = 0.0
     density_tolerance: float = 0.1
     k_stop: float = 0.0
@@ -215,7 +219,7 @@ class Preset:
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
                 if not (k == "f0" and v == 0) and not (k == "mu" and v == 0):
                     raise GraphError(f"{where}: {k} must be a finite number > 0, got {v!r}")
-        for k in ("r_min", "k_stop", "bend", "bend_around", "damping", "density_tolerance"):
+        for k in ("r_min", "k_stop", "bend", "bend_around", "bend_angle", "damping", "density_tolerance"):
             v = getattr(self, k)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
                 raise GraphError(f"{where}: {k} must be a finite number >= 0, got {v!r}")

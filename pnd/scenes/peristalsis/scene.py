@@ -61,6 +61,10 @@ class Scene:
             g.connect(mem, "bend", mem, pnd.Hooke(k=p.bend), pairs=geometry.bending_bonds(p))
         if p.bend_around > 0 and dim == 3:
             g.connect(mem, "bend_around", mem, pnd.Hooke(k=p.bend_around), pairs=geometry.around_bending_bonds(p))
+        if p.bend_angle > 0 and dim == 3:
+            from pnd.edges.angle import connect_angles
+
+            connect_angles(g, mem, geometry.ring_triplets(p), p.bend_angle, rel="ring_angle")
         if p.damping > 0:
             from pnd.scenes.peristalsis.damping import BondDamping
 
