@@ -375,13 +375,12 @@ def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc:
                 pair(i, i, -1, sep(xd, xd, i, i, L, per), 0.0, src, dst, ef, p, acc)
         T = starts.shape[0] - 1
         for t in numba.prange(T):
-            if t == 0:
-                for i in range(starts[0], starts[1]):
-                    row(i, xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc)
-            else:
-                acc_t = views(bufs, t - 1)
-                for i in range(starts[t], starts[t + 1]):
-                    row(i, xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc_t)
+            # one call site of the row (acc and a copy's views are tuples of the same array types):
+            # each call site inlines the whole pair body, most of the compile time, and one for
+            # thread 0 and one for the others made the SPH box's kernel take 12 s instead of 4.4 s
+            acc_t = acc if t == 0 else views(bufs, t - 1)
+            for i in range(starts[t], starts[t + 1]):
+                row(i, xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc_t)
 
     @njit(nogil=True)
     def loop(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc, bufs):

@@ -18,8 +18,10 @@ How a build works (:func:`build_csr`):
 3. Destinations visit the (deduped) 5**dim stencil of neighbouring cells.  A
    :class:`NeighbourList` rebuild knows the previous build's longest row: each
    row is then found once, into a slab of that many slots plus a margin, and
-   compacted.  The first build, or a row that outgrows its slot, uses two
-   passes, count then fill into a preallocated ``indices`` array.  Every row is
+   compacted; a first build does the same with a bound no row can outgrow (the
+   most sources in a stencil).  A row that outgrows its slot, or a slab too
+   large, makes two passes, count then fill into a preallocated ``indices``
+   array.  Every row is
    sorted by ``j`` so the result does not depend on the binning or the path.
    ``parallel=True`` runs the passes with ``numba.prange`` over destinations;
    serial and parallel builds are identical.  A half list (``half=True``, one
@@ -30,6 +32,7 @@ Everything is compiled lazily on first call (``cache=False``).
 """
 from __future__ import annotations
 
+import functools
 import math
 
 import numba
@@ -146,193 +149,226 @@ def _fold(d, length, half, periodic):
     return d
 
 
-@njit(inline="always", cache=False)
-def _scan(k0, k1, i, p0, p1, p2, xs, order, L0, L1, L2, h0, h1, h2, q0, q1, q2, r2, same, out, base, cap, cnt,
-          store):
-    """The candidates ``k0 <= k < k1`` of one run of cells, without a branch on the outcome.
+@functools.cache
+def _run_scanner(same: int, exact: bool):
+    """``scan(k0, k1, i, p0, p1, p2, xs, order, L0, L1, L2, h0, h1, h2, q0, q1, q2, r2, out, base, cap, cnt)
+    -> cnt``: the candidates ``k0 <= k < k1`` of one run of cells, counted from ``cnt``, for one mode
+    (both constants of the compiled loop, as the per-mode loops must be: a loop testing the mode and
+    the periodic flags at run time kept its branches, 1.8x slower).
 
-    A hit is as likely as not to follow a miss, so a branch on it mispredicts about once per hit
-    (that was half of a rebuild's time): every candidate is written to the row's next free slot
-    (``store``) and the slot kept only on a hit.  Slot ``cap`` of the row is the spare that takes
-    the writes once the row is full (a longer row makes the caller fall back to two passes).
-    A half list (``same`` 2) still skips ``j <= i`` before the distance: measured faster on the
-    laptop and paper tubes than testing every candidate's distance.
+    ``same``: 0 two different sets, 1 one set (``j != i``), 2 one set, half list (``j > i`` only); a
+    half list skips ``j <= i`` before the distance (measured faster on the laptop and paper tubes than
+    testing every candidate's distance).  ``exact``: store the first ``cap`` hits from ``out[base]``
+    (an exact fill); else store into a slab row of ``cap + 1`` slots from ``out[base]``.
+
+    The slab runs without a branch on the outcome: a hit is as likely as not to follow a miss, so a
+    branch on it mispredicts about once per hit (that was half of a rebuild's time); every candidate
+    is written to the row's next free slot and the slot kept only on a hit.  Slot ``cap`` of the row
+    is the spare that takes the writes once the row is full (a longer row makes the caller fall back
+    to two passes; with ``cap`` 0 it only counts).  The exact fill keeps its branch: a spare-slot
+    write would land in the next row.
     """
-    for k in range(k0, k1):
-        j = order[k]
-        if same == 2 and j <= i:
-            continue
-        d0 = _fold(p0 - xs[k, 0], L0, h0, q0)
-        d1 = _fold(p1 - xs[k, 1], L1, h1, q1)
-        d2 = _fold(p2 - xs[k, 2], L2, h2, q2)
-        hit = d0 * d0 + d1 * d1 + d2 * d2 < r2
-        if same == 1:
-            hit = hit & (j != i)
-        if store:
-            out[base + min(cnt, cap)] = j
-        cnt += np.int64(hit)
-    return cnt
-
-
-@njit(inline="always", cache=False)
-def _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
-               lo3, periodic3, length3, r2, same, out, base, write, cap):
-    """Count the neighbours of dst ``i`` (``write`` 0) and store them from ``out[base]``: ``write`` 1
-    the first ``cap`` of them (an exact fill), ``write`` 2 into a slab row of ``cap + 1`` slots
-    (:func:`_scan`).
-
-    ``same``: 0 two different sets, 1 one set (``j != i``), 2 one set, half list (``j > i`` only).
-    """
-    dim = x_dst.shape[1]
-    n0 = ncell[0]
-    n1 = ncell[1]
-    n2 = ncell[2]
-    L0 = length3[0]
-    L1 = length3[1]
-    L2 = length3[2]
-    h0 = 0.5 * L0
-    h1 = 0.5 * L1
-    h2 = 0.5 * L2
-    q0 = periodic3[0]
-    q1 = periodic3[1]
-    q2 = periodic3[2]
-    p0 = wrap(x_dst[i, 0], lo3[0], L0, q0)
-    p1 = wrap(x_dst[i, 1], lo3[1], L1, q1) if dim > 1 else 0.0
-    p2 = wrap(x_dst[i, 2], lo3[2], L2, q2) if dim > 2 else 0.0
-    # Along the last axis the stencil cells are contiguous in the cell order:
-    # scan them as at most two runs of cells [s1, e1] and [s2, e2] (second one
-    # empty unless the stencil wraps round a periodic axis).
-    c2 = dcoords[i, 2]
-    s2 = 0
-    e2 = -1
-    w = offs[2, noff[2] - 1]  # reach of the stencil along the last axis (cells)
-    if noff[2] == n2 and offs[2, 0] == 0:  # every cell of the axis, each once (a single cell, or periodic and few)
-        s1 = 0
-        e1 = n2 - 1
+    if exact:
+        @njit(inline="always", cache=False)
+        def scan(k0, k1, i, p0, p1, p2, xs, order, L0, L1, L2, h0, h1, h2, q0, q1, q2, r2, out, base, cap, cnt):
+            for k in range(k0, k1):
+                if same == 2 and order[k] <= i:
+                    continue
+                d0 = _fold(p0 - xs[k, 0], L0, h0, q0)
+                d1 = _fold(p1 - xs[k, 1], L1, h1, q1)
+                d2 = _fold(p2 - xs[k, 2], L2, h2, q2)
+                if d0 * d0 + d1 * d1 + d2 * d2 < r2:
+                    j = order[k]
+                    if same == 1 and j == i:
+                        continue
+                    if cnt < cap:
+                        out[base + cnt] = j
+                    cnt += 1
+            return cnt
     else:
-        s1 = c2 - w
-        e1 = c2 + w
-        if s1 < 0:
-            if q2:
-                s2 = n2 + s1
-                e2 = n2 - 1
+        @njit(inline="always", cache=False)
+        def scan(k0, k1, i, p0, p1, p2, xs, order, L0, L1, L2, h0, h1, h2, q0, q1, q2, r2, out, base, cap, cnt):
+            for k in range(k0, k1):
+                j = order[k]
+                if same == 2 and j <= i:
+                    continue
+                d0 = _fold(p0 - xs[k, 0], L0, h0, q0)
+                d1 = _fold(p1 - xs[k, 1], L1, h1, q1)
+                d2 = _fold(p2 - xs[k, 2], L2, h2, q2)
+                hit = d0 * d0 + d1 * d1 + d2 * d2 < r2
+                if same == 1:
+                    hit = hit & (j != i)
+                out[base + min(cnt, cap)] = j
+                cnt += np.int64(hit)
+            return cnt
+    return scan
+
+
+@functools.cache
+def _row_visitor(same: int, exact: bool):
+    """``visit(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs, lo3, periodic3, length3, r2,
+    out, base, cap) -> count``: the neighbours of dst ``i``, counted and stored as :func:`_run_scanner`'s
+    ``scan`` for the mode ``(same, exact)``.
+
+    One mode per visitor, so that each kernel holds one inlined scan: a visitor taking the mode at run
+    time held all four (count, slab and exact fill, one per ``same`` each, as constants), and compiling
+    them was most of a first build's neighbour search.
+    """
+    scan = _run_scanner(same, exact)
+
+    @njit(inline="always", cache=False)
+    def visit(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs, lo3, periodic3, length3, r2,
+              out, base, cap):
+        dim = x_dst.shape[1]
+        n0 = ncell[0]
+        n1 = ncell[1]
+        n2 = ncell[2]
+        L0 = length3[0]
+        L1 = length3[1]
+        L2 = length3[2]
+        h0 = 0.5 * L0
+        h1 = 0.5 * L1
+        h2 = 0.5 * L2
+        q0 = periodic3[0]
+        q1 = periodic3[1]
+        q2 = periodic3[2]
+        p0 = wrap(x_dst[i, 0], lo3[0], L0, q0)
+        p1 = wrap(x_dst[i, 1], lo3[1], L1, q1) if dim > 1 else 0.0
+        p2 = wrap(x_dst[i, 2], lo3[2], L2, q2) if dim > 2 else 0.0
+        # Along the last axis the stencil cells are contiguous in the cell order:
+        # scan them as at most two runs of cells [s1, e1] and [s2, e2] (second one
+        # empty unless the stencil wraps round a periodic axis).
+        c2 = dcoords[i, 2]
+        s2 = 0
+        e2 = -1
+        w = offs[2, noff[2] - 1]  # reach of the stencil along the last axis (cells)
+        if noff[2] == n2 and offs[2, 0] == 0:  # every cell of the axis, each once (a single cell, or periodic and few)
             s1 = 0
-        if e1 >= n2:
-            if q2:
-                s2 = 0
-                e2 = e1 - n2
             e1 = n2 - 1
-    cnt = 0
-    for a in range(noff[0]):
-        c0 = dcoords[i, 0] + offs[0, a]
-        if c0 < 0:
-            if not q0:
-                continue
-            c0 += n0
-        elif c0 >= n0:
-            if not q0:
-                continue
-            c0 -= n0
-        for b in range(noff[1]):
-            c1 = dcoords[i, 1] + offs[1, b]
-            if c1 < 0:
-                if not q1:
+        else:
+            s1 = c2 - w
+            e1 = c2 + w
+            if s1 < 0:
+                if q2:
+                    s2 = n2 + s1
+                    e2 = n2 - 1
+                s1 = 0
+            if e1 >= n2:
+                if q2:
+                    s2 = 0
+                    e2 = e1 - n2
+                e1 = n2 - 1
+        cnt = 0
+        for a in range(noff[0]):
+            c0 = dcoords[i, 0] + offs[0, a]
+            if c0 < 0:
+                if not q0:
                     continue
-                c1 += n1
-            elif c1 >= n1:
-                if not q1:
+                c0 += n0
+            elif c0 >= n0:
+                if not q0:
                     continue
-                c1 -= n1
-            row = (c0 * n1 + c1) * n2
-            for r in range(2):
-                if r == 0:
-                    k0 = cell_start[row + s1]
-                    k1 = cell_start[row + e1 + 1]
-                else:
-                    k0 = cell_start[row + s2]
-                    k1 = cell_start[row + e2 + 1]
-                if write == 1:  # the exact fill keeps its branch: a spare-slot write would land in the next row
-                    for k in range(k0, k1):
-                        if same == 2 and order[k] <= i:  # half list: skip before the distance test
-                            continue
-                        d0 = _fold(p0 - xs[k, 0], L0, h0, q0)
-                        d1 = _fold(p1 - xs[k, 1], L1, h1, q1)
-                        d2 = _fold(p2 - xs[k, 2], L2, h2, q2)
-                        rr = d0 * d0 + d1 * d1 + d2 * d2
-                        if rr < r2:
-                            j = order[k]
-                            if same == 1 and j == i:
-                                continue
-                            if cnt < cap:
-                                out[base + cnt] = j
-                            cnt += 1
-                # one loop per mode, the mode a constant in each (a loop testing it and the
-                # periodic flags at run time kept its branches: 1.8x slower)
-                elif same == 0:
-                    cnt = _scan(k0, k1, i, p0, p1, p2, xs, order, L0, L1, L2, h0, h1, h2, q0, q1, q2, r2,
-                                0, out, base, cap, cnt, write == 2)
-                elif same == 1:
-                    cnt = _scan(k0, k1, i, p0, p1, p2, xs, order, L0, L1, L2, h0, h1, h2, q0, q1, q2, r2,
-                                1, out, base, cap, cnt, write == 2)
-                else:
-                    cnt = _scan(k0, k1, i, p0, p1, p2, xs, order, L0, L1, L2, h0, h1, h2, q0, q1, q2, r2,
-                                2, out, base, cap, cnt, write == 2)
-    return cnt
+                c0 -= n0
+            for b in range(noff[1]):
+                c1 = dcoords[i, 1] + offs[1, b]
+                if c1 < 0:
+                    if not q1:
+                        continue
+                    c1 += n1
+                elif c1 >= n1:
+                    if not q1:
+                        continue
+                    c1 -= n1
+                row = (c0 * n1 + c1) * n2
+                for r in range(2):
+                    if r == 0:
+                        k0 = cell_start[row + s1]
+                        k1 = cell_start[row + e1 + 1]
+                    else:
+                        k0 = cell_start[row + s2]
+                        k1 = cell_start[row + e2 + 1]
+                    cnt = scan(k0, k1, i, p0, p1, p2, xs, order, L0, L1, L2, h0, h1, h2, q0, q1, q2, r2,
+                               out, base, cap, cnt)
+        return cnt
+
+    return visit
 
 
 # Destinations are visited in cell order (``dorder``) so that neighbouring
 # destinations reuse the same source cells from cache; each row still goes to
-# its own slot, so the result does not depend on the visiting order.
-def _count_impl(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
-                lo3, periodic3, length3, r2, same):
-    n = x_dst.shape[0]
-    counts = np.zeros(n, dtype=np.int64)
-    dummy = np.empty(0, dtype=np.int64)
-    for t in numba.prange(n):
-        i = dorder[t]
-        counts[i] = _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
-                               lo3, periodic3, length3, r2, same, dummy, 0, 0, 0)
-    return counts
+# its own slot, so the result does not depend on the visiting order.  Each pass
+# is made per (mode, parallel) on first use (a scene compiles only the modes it
+# uses); prange is a plain range in the serial one.
+@functools.cache
+def _fill_kernel(same: int, parallel: bool):
+    """``fill(x_dst, ..., r2, offsets, indices)``: every row into ``indices[offsets[i]:offsets[i + 1]]``, sorted."""
+    visit = _row_visitor(same, True)
+
+    @njit(parallel=parallel, cache=False)
+    def fill(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs, lo3, periodic3, length3, r2,
+             offsets, indices):
+        n = x_dst.shape[0]
+        for t in numba.prange(n):
+            i = dorder[t]
+            s = offsets[i]
+            e = offsets[i + 1]
+            visit(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
+                  lo3, periodic3, length3, r2, indices, s, e - s)
+            _sort_row(indices, s, e)
+
+    return fill
 
 
-def _fill_impl(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
-               lo3, periodic3, length3, r2, same, offsets, indices):
-    n = x_dst.shape[0]
-    for t in numba.prange(n):
-        i = dorder[t]
-        s = offsets[i]
-        e = offsets[i + 1]
-        _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
-                   lo3, periodic3, length3, r2, same, indices, s, 1, e - s)
-        _sort_row(indices, s, e)
+#: gaps of :func:`_sort_row`'s Shell sort (Ciura's, then x2.25), largest first
+_SHELL_GAPS = (510774, 227011, 100894, 44842, 19930, 8858, 3937, 1750, 701, 301, 132, 57, 23, 10, 4)
 
 
 @njit(inline="always", cache=False)
 def _sort_row(indices, s, e):
+    """``indices[s:e]`` sorted in place: an insertion sort (rows are short), after a Shell sort's gapped
+    passes for a row longer than 32.  Not numba's array sort: compiling its quicksort was 1.1-2.4 s
+    of every first build (the laptop tube, the SPH box)."""
     if e - s > 32:
-        indices[s:e].sort()
-    else:  # insertion sort: rows are short
-        for a in range(s + 1, e):
-            v = indices[a]
-            b = a - 1
-            while b >= s and indices[b] > v:
-                indices[b + 1] = indices[b]
-                b -= 1
-            indices[b + 1] = v
+        for g in _SHELL_GAPS:
+            if g < e - s:
+                for a in range(s + g, e):
+                    v = indices[a]
+                    b = a - g
+                    while b >= s and indices[b] > v:
+                        indices[b + g] = indices[b]
+                        b -= g
+                    indices[b + g] = v
+    for a in range(s + 1, e):
+        v = indices[a]
+        b = a - 1
+        while b >= s and indices[b] > v:
+            indices[b + 1] = indices[b]
+            b -= 1
+        indices[b + 1] = v
 
 
 # One pass instead of count-then-fill, when the longest row is known to within a margin (the
-# previous build's): every row is written into a slab of ``cap`` slots (and a spare), counted beyond it, and
-# compacted.  A row longer than ``cap`` makes the caller fall back to the two passes.
-def _fill_capped_impl(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
-                      lo3, periodic3, length3, r2, same, cap, slab):
-    n = x_dst.shape[0]
-    counts = np.zeros(n, dtype=np.int64)
-    for t in numba.prange(n):
-        i = dorder[t]
-        counts[i] = _visit_row(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
-                               lo3, periodic3, length3, r2, same, slab, i * (cap + 1), 2, cap)
-    return counts
+# previous build's, or on a first build a bound no row can outgrow, :func:`_stencil_bound`): every row
+# is written into a slab of ``cap`` slots (and a spare), counted beyond it, and compacted.  A row
+# longer than ``cap`` makes the caller fall back to the two passes, the first of them this kernel
+# with ``cap`` 0 (a count).
+@functools.cache
+def _fill_capped_kernel(same: int, parallel: bool):
+    """``once(x_dst, ..., r2, cap, slab) -> counts``: row ``i`` into ``slab[i * (cap + 1):]``, counted beyond ``cap``."""
+    visit = _row_visitor(same, False)
+
+    @njit(parallel=parallel, cache=False)
+    def once(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs, lo3, periodic3, length3, r2,
+             cap, slab):
+        n = x_dst.shape[0]
+        counts = np.zeros(n, dtype=np.int64)
+        for t in numba.prange(n):
+            i = dorder[t]
+            counts[i] = visit(i, x_dst, dcoords, cell_start, order, xs, ncell, noff, offs,
+                              lo3, periodic3, length3, r2, slab, i * (cap + 1), cap)
+        return counts
+
+    return once
 
 
 def _compact_impl(counts, cap, slab, offsets, indices):
@@ -346,17 +382,26 @@ def _compact_impl(counts, cap, slab, offsets, indices):
 
 
 # One Python body, two compilations: prange is a plain range in the serial one.
-_count_serial = njit(cache=False)(_count_impl)
-_count_parallel = njit(parallel=True, cache=False)(_count_impl)
-_fill_serial = njit(cache=False)(_fill_impl)
-_fill_parallel = njit(parallel=True, cache=False)(_fill_impl)
-_fill_capped_serial = njit(cache=False)(_fill_capped_impl)
-_fill_capped_parallel = njit(parallel=True, cache=False)(_fill_capped_impl)
 _compact_serial = njit(cache=False)(_compact_impl)
 _compact_parallel = njit(parallel=True, cache=False)(_compact_impl)
 
 #: largest slab (entries) of the one-pass build; beyond it the two passes use less memory
 SLAB_MAX = 1 << 24
+
+
+def _stencil_bound(cell_start, ncell, noff, offs) -> int:
+    """The most sources in any cell's stencil (``offs``, per axis, wrapped round every axis): a bound on
+    every row's length, as a destination's candidates are the sources of its cell's stencil.
+
+    A first build's slab (:func:`build_csr`), about 4x the longest row (the stencil is 15.6 r^3, the
+    ball 4.2 r^3): one pass instead of count-then-fill, and its kernel is the one later rebuilds use,
+    so a first build compiles no count pass (1.3 s a list mode on the laptop tube, 3.9 s on the SPH box).
+    """
+    per_cell = np.diff(cell_start).reshape(int(ncell[0]), int(ncell[1]), int(ncell[2]))
+    for d in range(3):
+        # wrapped on every axis: a non-periodic axis only counts some far cells too (a looser bound)
+        per_cell = sum(np.roll(per_cell, -int(offs[d, a]), axis=d) for a in range(int(noff[d])))
+    return int(per_cell.max())
 
 
 @njit(inline="always", cache=False)
@@ -528,10 +573,12 @@ def build_csr(x_dst, x_src, lo, length, periodic, rcut, same, parallel=False, ca
         Run the count and fill passes with ``numba.prange`` over destinations
         (worth it for large sets only; the result is identical).
     cap : int or None
-        Expected longest row.  Given, the rows are found in one pass into a
-        slab of ``cap`` slots each and compacted (half the distance tests of
-        count-then-fill); if a row turns out longer, the two passes run.  The
-        result is the same either way.
+        Expected longest row (``None``: a bound from the cell counts, about
+        4x the longest).  The rows are found in one pass into a slab of
+        ``cap`` slots each and compacted (half the distance tests of
+        count-then-fill); if a row turns out longer, or the slab would exceed
+        :data:`SLAB_MAX` entries, the two passes run.  The result is the same
+        either way.
     half : bool
         With ``same``: list each pair once, as ``j`` in the row of ``i < j``
         (a half list, for loops that write both ends of a pair).  The
@@ -581,30 +628,28 @@ def build_csr(x_dst, x_src, lo, length, periodic, rcut, same, parallel=False, ca
     lo3 = np.zeros(3)
     lo3[:dim] = lo
     r2 = rcut * rcut
-    if cap is not None and 0 < cap and n_dst * (int(cap) + 1) <= SLAB_MAX:
-        cap = int(cap)
-        slab = np.empty(n_dst * (cap + 1), dtype=np.int64)
-        once = _fill_capped_parallel if parallel else _fill_capped_serial
-        counts = once(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
-                      lo3, periodic3, length3, r2, mode, cap, slab)
-        if counts.max() <= cap:
-            offsets = np.zeros(n_dst + 1, dtype=np.int64)
-            np.cumsum(counts, out=offsets[1:])
-            indices = np.empty(offsets[-1], dtype=np.int64)
-            (_compact_parallel if parallel else _compact_serial)(counts, cap, slab, offsets, indices)
-            return offsets, indices
-        # a row outgrew the slab: its counts are exact (counted beyond cap), so only the fill is left
-        del slab
-    else:
-        count = _count_parallel if parallel else _count_serial
-        counts = count(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
-                       lo3, periodic3, length3, r2, mode)
-    fill = _fill_parallel if parallel else _fill_serial
+    if cap is None:  # a first build: a cap no row outgrows, so that it takes one pass too
+        cap = _stencil_bound(cell_start, ncell, noff, offs)
+    cap = int(cap)
+    if not (0 < cap and n_dst * (cap + 1) <= SLAB_MAX):
+        cap = 0  # too large a slab: the same kernel only counts (each row's one slot is its spare)
+    slab = np.empty(n_dst * (cap + 1), dtype=np.int64)
+    counts = _fill_capped_kernel(mode, parallel)(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff,
+                                                 offs, lo3, periodic3, length3, r2, cap, slab)
+    if counts.max() <= cap:
+        offsets = np.zeros(n_dst + 1, dtype=np.int64)
+        np.cumsum(counts, out=offsets[1:])
+        indices = np.empty(offsets[-1], dtype=np.int64)
+        (_compact_parallel if parallel else _compact_serial)(counts, cap, slab, offsets, indices)
+        return offsets, indices
+    # a row outgrew the slab: its counts are exact (counted beyond cap), so only the fill is left
+    del slab
+    fill = _fill_kernel(mode, parallel)
     offsets = np.zeros(n_dst + 1, dtype=np.int64)
     np.cumsum(counts, out=offsets[1:])
     indices = np.empty(offsets[-1], dtype=np.int64)
-    fill(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs,
-         lo3, periodic3, length3, r2, mode, offsets, indices)
+    fill(x_dst, dorder, dcoords, cell_start, order, xs, ncell, noff, offs, lo3, periodic3, length3, r2,
+         offsets, indices)
     return offsets, indices
 
 

@@ -298,3 +298,27 @@ def test_threaded_displacement_check_equals_serial():
     x[::7, 0] += L[0]  # wrapped by hand: a move of a box length (the list must be rebuilt)
     assert _max_disp2(x, x0) >= L[0] ** 2 * (1 - 1e-3)
     assert _max_disp2_parallel(x, x0) == _max_disp2(x, x0)
+
+
+@pytest.mark.parametrize("periodic", [(True, True, True), (False, True, False), (False, False, False)])
+def test_first_build_bound_and_the_count_pass(periodic, monkeypatch):
+    """A first build (``cap=None``) takes a slab as long as the most sources in a stencil, which no
+    row outgrows; a slab over ``SLAB_MAX`` makes the slab kernel count (cap 0), then fill."""
+    from pnd.solver import neighbours
+
+    rng = np.random.default_rng(7)
+    lo, length, per = np.zeros(3), np.array([1.0, 1.2, 0.9]), np.asarray(periodic, dtype=np.uint8)
+    x = rng.random((400, 3)) * length
+    rcut = 0.2
+    ref_o, ref_i = brute_csr(x, x, length, per, rcut, True)
+    origin, cell, ncell, noff, offs = neighbours._grid(x, x, lo, length, per, rcut, 800)
+    coords = neighbours._cell_coords(x, origin, cell, ncell, per, lo, length)
+    cell_start, _, _ = neighbours._bin_sources(x, coords, ncell, lo, length, per)
+    bound = neighbours._stencil_bound(cell_start, ncell, noff, offs)
+    assert int(np.diff(ref_o).max()) <= bound <= x.shape[0]
+    for slab_max in (neighbours.SLAB_MAX, 0):
+        monkeypatch.setattr(neighbours, "SLAB_MAX", slab_max)
+        for parallel in (False, True):
+            o, i = build_csr(x, x, lo, length, per, rcut, True, parallel=parallel)
+            np.testing.assert_array_equal(o, ref_o)
+            np.testing.assert_array_equal(i, ref_i)
