@@ -16,6 +16,13 @@ from where the previous one ended; the start state is put back by the task
 at the start of every episode, so a resumed run repeats an uninterrupted one
 bit for bit.
 
+With ``options.workers = N > 1`` the episodes are collected by N worker
+processes, each with its own task rebuilt from ``task.recipe()``
+(:mod:`pnd.learn.parallel`): episode ``k`` runs with the weights learnt
+after episode ``k - N``, the learner learns the episodes in index order
+while the next N - 1 run, and the checkpoint holds the weights those need;
+the run depends on N (fingerprint ``workers``) and the seed, never on timing.
+
 Outputs in ``out``: ``episodes.csv`` (the task's ``columns``),
 ``summary.json``, ``checkpoint.pt`` (atomic, every ``checkpoint_every``
 episodes and at the end), ``training.png`` (:func:`pnd.viz.plots.training_curve`

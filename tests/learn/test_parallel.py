@@ -174,6 +174,14 @@ def test_sigint_keeps_the_last_learnt_episode(straight, tmp_path):
     _same_agent(b.agent, tr.agent)
 
 
+def test_collection_overlaps(tmp_path):
+    # the toy's "physics" sleeps 0.05 s per action: CPU load cannot make it faster, only overlap can
+    tr = _trainer(tmp_path, 10, task=ToyTask(step_s=0.05), checkpoint_every=50)
+    tr.train()
+    steady = [r["wall_s"] for r in tr.rows[2:]]
+    assert sum(steady) < 0.8 * len(steady) * 10 * 0.05  # serial: 0.5 s per episode; two workers: about half
+
+
 def test_continue_tasks_and_tasks_without_recipe_are_refused(tmp_path):
     with pytest.raises(TrainingError, match="reset='continue'.*cannot be collected ahead"):
         _trainer(tmp_path / "c", 2, task=ToyTask(continues=True))
