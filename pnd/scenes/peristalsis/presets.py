@@ -319,8 +319,9 @@ PRESETS["paper"] = Preset(
 
 _laptop = _scaled(3, 0.025, 20, 0.6, 80)
 # laptop is the trained default, kept as it was trained (docs/results.md): the paper's particle-pair Eq. 4
-# with a radial stop at 0.48 R and Eq. 2 uncalibrated at h = 1.5 dx.  On the surface coupling this tube's
-# rings buckle into lobes and let fluid out below ~0.35 R (docs/paper-parameters.md, "3D closure").
+# with a radial stop at 0.48 R and Eq. 2 uncalibrated at h = 1.5 dx.  On the surface coupling this tube holds
+# its fluid (exact count) but its wave pumps at D = 0.105 against the energy bound's 0.45 at hold 1
+# (docs/flagship.md, "Why a 3D section does not close within one action").
 PRESETS["laptop"] = Preset(
     name="laptop", dim=3, radius=0.025, length=0.6, n_around=20, n_along=80,
     fluid_spacing=7e-3, fluid_gap=1.05e-2, h=1.05e-2, c0=2.0, dt=5e-4, dT=0.5,
