@@ -56,11 +56,11 @@ import gymnasium as gym
 from gymnasium import spaces
 
 from pnd.errors import EnvError, WorkerError
+from pnd.worker_threads import WORKER_ENV, limit_threads
+from pnd.worker_threads import environ as _environ
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-WORKER_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
-"""Environment variables of every worker process (single-threaded scenes)."""
 
 CONTEXTS = ("warm", "spawn", "forkserver")
 
@@ -68,24 +68,6 @@ CONTEXTS = ("warm", "spawn", "forkserver")
 # ------------------------------------------------------------------------------------------
 # the worker side (shared with pnd.envs.ray_workers)
 # ------------------------------------------------------------------------------------------
-def limit_threads() -> None:
-    """One intra-op thread for torch and numba in this process (call before any scene runs).
-
-    Only the run-time thread counts are set: changing ``NUMBA_NUM_THREADS`` in ``os.environ`` after numba
-    has started its threads makes numba's next compilation fail, so worker processes get
-    :data:`WORKER_ENV` when they are started instead."""
-    try:
-        import torch
-
-        torch.set_num_threads(1)
-    except ImportError:  # pragma: no cover
-        pass
-    try:
-        import numba
-
-        numba.set_num_threads(1)
-    except (ImportError, ValueError):  # pragma: no cover
-        pass
 
 
 class EnvRunner:
@@ -237,18 +219,6 @@ def _zygote(conns, env_kwargs_list, warm_kwargs):
             os.waitpid(pid, 0)
 
 
-@contextlib.contextmanager
-def _environ(extra):
-    old = {k: os.environ.get(k) for k in extra}
-    os.environ.update(extra)
-    try:
-        yield
-    finally:
-        for k, v in old.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
 
 
 def _shutdown(conns, procs, timeout=10.0):

@@ -33,24 +33,11 @@ import traceback
 
 import numpy as np
 
-WORKER_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
-"""Environment variables of every worker process (single-threaded scenes; as :mod:`pnd.envs.vector`)."""
+from pnd.worker_threads import WORKER_ENV, limit_threads
+from pnd.worker_threads import environ as _environ
 
 POLL_S = 0.2
 """Seconds between liveness checks of a worker while the learner waits for its episode."""
-
-
-def limit_threads() -> None:
-    """One run-time thread for torch and numba in this process (the env variables do the rest)."""
-    import torch
-
-    torch.set_num_threads(1)
-    try:
-        import numba
-
-        numba.set_num_threads(1)
-    except (ImportError, ValueError):  # pragma: no cover - numba always present with pnd
-        pass
 
 
 def to_numpy(state_dict) -> dict:
@@ -94,18 +81,6 @@ def _serve(conn, recipe, start) -> None:
     conn.close()
 
 
-@contextlib.contextmanager
-def _environ(extra):
-    old = {k: os.environ.get(k) for k in extra}
-    os.environ.update(extra)
-    try:
-        yield
-    finally:
-        for k, v in old.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
 
 
 class WorkerError(RuntimeError):
