@@ -30,8 +30,10 @@ along the axis; its steady mean velocity against Poiseuille's ``g R^2 / (8 nu)``
 at the membrane radius.
 
     python -m pnd.scenes.peristalsis.squeeze --out results/squeeze [--seconds 3] [--no-fine]
+    python -m pnd.scenes.peristalsis.squeeze --out results/squeeze --diagnostics --seconds 2
 
-writes ``squeeze.json`` and ``squeeze.png`` (closure against time; rings at 1 s).
+writes ``squeeze.json`` and ``squeeze.png`` (closure against time; rings at 1 s), resp.
+``diagnostics.json`` (the no-slip variant with each change of :data:`DIAGNOSTICS`).
 """
 from __future__ import annotations
 
@@ -68,6 +70,16 @@ def variant_overrides(name: str) -> dict:
 
 VARIANTS = ("dry", "free_slip", "no_slip", "no_slip_fine")
 
+DIAGNOSTICS = {
+    "no_slip": {},
+    "angle_1e-4": {"bend_around": 0.0, "bend_angle": 1e-4},
+    "angle_3e-4": {"bend_around": 0.0, "bend_angle": 3e-4},
+    "angle_1e-3": {"bend_around": 0.0, "bend_angle": 1e-3},
+    "around_x10": {"bend_around": 0.18},
+    "mu_0.01": {"mu": 0.01},
+}
+"""The ``--diagnostics`` runs: the no-slip variant with one preset parameter changed each (J, N/m, Pa s)."""
+
 
 def lubrication_radius(t, a0: float, force: float, mu: float, ls: float):
     """Radius (m) at times ``t`` (s) of a uniform cylinder (rest radius ``a0``, m; length ``ls``, m)
@@ -81,26 +93,59 @@ def _ring_radius(xm, m):
     return float(np.sqrt(xm[m, 1] ** 2 + xm[m, 2] ** 2).mean())
 
 
-def squeeze(variant: str, seconds: float = 3.0, snapshot_at: float = 1.0) -> dict:
+def _force_budget(sc, sel) -> dict:
+    """Radial force (N, + outwards) on the membrane particles ``sel`` from each physics edge step, evaluated
+    on the present state one step at a time (the surface push and reaction after the contact they read)."""
+    mem, fl = sc.membrane, sc.fluid
+    xm = mem["x"][sel]
+    rad = np.zeros_like(xm)
+    rr = np.sqrt(xm[:, 1] ** 2 + xm[:, 2] ** 2)
+    rad[:, 1], rad[:, 2] = xm[:, 1] / rr, xm[:, 2] / rr
+    steps = [st for st in sc.sim.plan.steps if st.clock == "physics" and st.phase == "edges"]
+    contact = [st for st in steps if "contact" in str(st.target)]
+    f_mem, f_fl = mem["f"].copy(), None if fl is None else fl["f"].copy()
+    out = {}
+    for st in steps:
+        mem["f"][:] = 0.0
+        if fl is not None:
+            fl["f"][:] = 0.0
+        if any(w in str(st.target) for w in ("push", "reaction")):
+            for c in (c for s_ in contact for c in s_.calls):
+                c()
+        for c in st.calls:
+            c()
+        out[str(st.target)] = float((mem["f"][sel] * rad).sum())
+    mem["f"][:] = f_mem
+    if fl is not None:
+        fl["f"][:] = f_fl
+    return out
+
+
+def squeeze(variant: str, seconds: float = 3.0, snapshot_at: float = 1.0, extra: dict | None = None) -> dict:
     """Run one variant for ``seconds`` (s) of contraction; returns its time series and a snapshot.
 
     Keys: ``t_s``, ``radius_over_R`` (section 0), ``end_ring_over_R`` (mean of its two end rings),
     ``middle_ring_over_R``, ``leaked`` (per sample), ``fluid_particles``, ``fluid_spacing_m``,
-    ``wall_s``, ``ms_per_tick``, and ``snapshot`` (membrane and nearby fluid positions of the end
-    and middle rings at ``snapshot_at`` s, m)."""
+    ``wall_s``, ``ms_per_tick``, ``pressure_section_Pa`` / ``pressure_open_Pa`` (mean fluid pressure
+    in section 0 and in section 1 per sample), and ``snapshot`` (membrane and nearby fluid positions of
+    the end and middle rings at ``snapshot_at`` s, m, and ``force_budget_N``: the radial force on
+    section 0 of each edge kind).  ``extra``: further preset overrides."""
     from pnd.scenes.peristalsis.scene import build
 
     t0 = time.perf_counter()
-    sc = build("paper", **variant_overrides(variant))
+    sc = build("paper", **(variant_overrides(variant) | dict(extra or {})))
     p = sc.preset
     sel = sc.section == 0
+    xs_mem = np.asarray(sc.rest["membrane.x"])[:, 0]
+    spans = [(xs_mem[sc.section == k].min(), xs_mem[sc.section == k].max()) for k in (0, 1)]
     rings = np.unique(sc.ring[sel])
     ends = (sc.ring == rings[0]) | (sc.ring == rings[-1])
     middle = sc.ring == rings[len(rings) // 2]
     rest = section_radii(p, sc.section, np.asarray(sc.rest["membrane.x"]))[0]
     rest_end = _ring_radius(np.asarray(sc.rest["membrane.x"]), ends)
     rest_mid = _ring_radius(np.asarray(sc.rest["membrane.x"]), middle)
-    out: dict = {k: [] for k in ("t_s", "radius_over_R", "end_ring_over_R", "middle_ring_over_R", "leaked")}
+    out: dict = {k: [] for k in ("t_s", "radius_over_R", "end_ring_over_R", "middle_ring_over_R", "leaked",
+                                 "pressure_section_Pa", "pressure_open_Pa")}
     snap = None
 
     def sample(t):
@@ -110,6 +155,13 @@ def squeeze(variant: str, seconds: float = 3.0, snapshot_at: float = 1.0) -> dic
         out["end_ring_over_R"].append(_ring_radius(xm, ends) / rest_end)
         out["middle_ring_over_R"].append(_ring_radius(xm, middle) / rest_mid)
         out["leaked"].append(int(sc.leaked()))
+        for key, (lo, hi) in zip(("pressure_section_Pa", "pressure_open_Pa"), spans):
+            if sc.fluid is None:
+                out[key].append(None)
+                continue
+            xf = sc.fluid["x"][:, 0]
+            inside = (xf >= lo) & (xf <= hi)
+            out[key].append(float(sc.fluid["p"][inside].mean()) if inside.any() else None)
 
     def take_snapshot():
         xm = sc.membrane["x"]
@@ -120,6 +172,7 @@ def squeeze(variant: str, seconds: float = 3.0, snapshot_at: float = 1.0) -> dic
             if sc.fluid is not None:
                 near = np.abs(sc.fluid["x"][:, 0] - xr) < 0.5 * p.fluid_spacing + 1e-12
                 res[name]["fluid_yz"] = sc.fluid["x"][near, 1:].tolist()
+        res["force_budget_N"] = _force_budget(sc, sel)
         return res
 
     sc.apply(0)
@@ -230,8 +283,28 @@ def main(argv=None) -> int:
     ap.add_argument("--seconds", type=float, default=3.0, help="contraction time per variant (s)")
     ap.add_argument("--no-fine", action="store_true", help="leave out the 2.8 mm variant (the slowest, ~1 min)")
     ap.add_argument("--no-friction", action="store_true", help="leave out the wall-friction (Poiseuille) run")
+    ap.add_argument("--diagnostics", action="store_true",
+                    help="instead: the no-slip variant with each change of DIAGNOSTICS (ring bending, stiffer "
+                         "around springs, lower viscosity), into diagnostics.json")
     a = ap.parse_args(argv)
     os.makedirs(a.out, exist_ok=True)
+    if a.diagnostics:
+        diag = {}
+        for name, extra in DIAGNOSTICS.items():
+            try:
+                r = squeeze("no_slip", a.seconds, extra=extra)
+            except Exception as e:  # a guard that stops a run is a result here, not a failure
+                diag[name] = {"overrides": extra, "stopped": str(e).splitlines()[0]}
+                print(f"{name:<12} stopped: {diag[name]['stopped'][:100]}", flush=True)
+                continue
+            snap = r.pop("snapshot", None) or {}
+            diag[name] = dict(r, overrides=extra, force_budget_N=snap.get("force_budget_N"))
+            i1 = min(int(np.searchsorted(r["t_s"], 1.0)), len(r["t_s"]) - 1)
+            print(f"{name:<12} R({r['t_s'][i1]:g} s) = {r['radius_over_R'][i1]:.3f}  R(end) = "
+                  f"{r['radius_over_R'][-1]:.3f}  leaked max {max(r['leaked'])}", flush=True)
+        with open(os.path.join(a.out, "diagnostics.json"), "w") as f:
+            json.dump({"seconds": a.seconds, "runs": diag}, f, indent=1)
+        return 0
     names = [v for v in VARIANTS if not (a.no_fine and v == "no_slip_fine")]
     res: dict = {"seconds": a.seconds, "variants": {}}
     for v in names:
