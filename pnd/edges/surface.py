@@ -239,8 +239,9 @@ def _contact_pair(dim):
     return pair
 
 
-PUSH = ("A", "r0")
-"""The push's parameters: A (J) and r0 (m) of Eq. 4."""
+PUSH = ("A", "r0", "rc")
+"""The push's parameters: A (J) and r0 (m) of Eq. 4, and the contact's range rc >= r0 (m): the contact
+records ``rc - s`` for every particle within ``rc``, the push acts within ``r0``."""
 
 
 @njit(inline="always")
@@ -248,11 +249,13 @@ PUSH = ("A", "r0")
 def _push_node(i, e, dst, ef, p, acc, L, per):
     cl = dst.close[i]
     if cl > 0.0:
-        F = push(p.r0 - cl, p.A, p.r0)
-        n = dst.n
-        f = acc.f
-        for c in range(f.shape[1]):
-            f[i, c] += F * n[i, c]
+        s = p.rc - cl
+        if s < p.r0:
+            F = push(s, p.A, p.r0)
+            n = dst.n
+            f = acc.f
+            for c in range(f.shape[1]):
+                f[i, c] += F * n[i, c]
 
 
 @njit(inline="always")
@@ -260,21 +263,31 @@ def _push_node(i, e, dst, ef, p, acc, L, per):
 def _push_energy(i, e, dst, ef, p, acc, L, per):
     cl = dst.close[i]
     if cl > 0.0:
-        acc.u[i] += potential(p.r0 - cl, p.A, p.r0)
+        acc.u[i] += potential(p.rc - cl, p.A, p.r0)
 
 
 @njit(inline="always")
 @by_name(src=("close", "tri", "w", "n"), acc=("f",), p=PUSH)
 def _reaction_pair(i, j, e, d, r, src, dst, ef, p, acc):
     cl = src.close[j]
-    if cl > 0.0:
+    if cl > 0.0 and p.rc - cl < p.r0:
         tri, wt, n = src.tri, src.w, src.n
         f = acc.f
         for k in range(tri.shape[1]):
             if tri[j, k] == i:
-                F = push(p.r0 - cl, p.A, p.r0) * wt[j, k]
+                F = push(p.rc - cl, p.A, p.r0) * wt[j, k]
                 for c in range(f.shape[1]):
                     f[i, c] -= F * n[j, c]
+
+
+def _range(kind, r0, rc):
+    """The contact range (m): ``r0`` when None, else at least ``r0``."""
+    if rc is None:
+        return r0
+    rc = positive(kind, "rc", rc, "m")
+    if rc < r0:
+        raise GraphError(f"{kind}: the contact range rc ({rc:g} m) must be at least the push's r0 ({r0:g} m)")
+    return rc
 
 
 def _reach(kind, value):
@@ -346,9 +359,10 @@ class SurfacePush(EdgeKind):
     node = staticmethod(_push_node)
     energy_node = staticmethod(_push_energy)
 
-    def __init__(self, A, r0, tag="surf"):
+    def __init__(self, A, r0, tag="surf", rc=None):
         self.A = positive("SurfacePush", "A", A, "J", allow_zero=True)
         self.r0 = positive("SurfacePush", "r0", r0, "m")
+        self.rc = _range("SurfacePush", self.r0, rc)
         self.tag = t = _tag("SurfacePush", tag)
         self.dst_reads = (f"{t}_close", f"{t}_n")
 
@@ -357,7 +371,7 @@ class SurfacePush(EdgeKind):
             raise GraphError(f"SurfacePush: {dst.label!r} has no {self.dst_reads[0]!r}; connect SurfaceContact first")
 
     def params(self):
-        return (self.A, self.r0)
+        return (self.A, self.r0, self.rc)
 
     def param_dict(self):
         return {"A": self.A, "r0": self.r0}
@@ -375,29 +389,30 @@ class SurfaceReaction(EdgeKind):
     writes = ("f",)
     pair = staticmethod(_reaction_pair)
 
-    def __init__(self, A, r0, reach, tag="surf"):
+    def __init__(self, A, r0, reach, tag="surf", rc=None):
         self.A = positive("SurfaceReaction", "A", A, "J", allow_zero=True)
         self.r0 = positive("SurfaceReaction", "r0", r0, "m")
+        self.rc = _range("SurfaceReaction", self.r0, rc)
         self.reach = positive("SurfaceReaction", "reach", reach, "m")
         self.tag = t = _tag("SurfaceReaction", tag)
         self.src_reads = (f"{t}_close", f"{t}_tri", f"{t}_w", f"{t}_n")
 
     @property
     def cutoff(self) -> float:
-        return self.r0 + self.reach
+        return self.rc + self.reach
 
     def check(self, src, dst, graph):
         if self.src_reads[0] not in src.set.fields:
             raise GraphError(f"SurfaceReaction: {src.label!r} has no {self.src_reads[0]!r}; connect SurfaceContact first")
 
     def params(self):
-        return (self.A, self.r0)
+        return (self.A, self.r0, self.rc)
 
     def param_dict(self):
         return {"A": self.A, "r0": self.r0}
 
 
-def connect_surface(graph, fluid, membrane, facets, A, r0, reach=None, rel="surface") -> dict:
+def connect_surface(graph, fluid, membrane, facets, A, r0, reach=None, rel="surface", rc=None) -> dict:
     """Hold ``fluid`` inside the surface of ``membrane``'s ``facets``; returns the three edge sets.
 
     Parameters
@@ -418,6 +433,10 @@ def connect_surface(graph, fluid, membrane, facets, A, r0, reach=None, rel="surf
         Names the edge sets (``<rel>_contact``, ...) and the fields
         (``<rel>_close``, ... on the fluid, ``<rel>_own`` on the membrane): one
         name per surface, so a fluid can meet several.
+    rc : float or None
+        Range of the contact search (m), at least ``r0`` (default ``r0``): the
+        nearest facet is recorded for every particle within ``rc`` (what
+        :mod:`pnd.edges.surface_friction` reads), the push acts within ``r0``.
     """
     from pnd.topology.facets import owned_facets
 
@@ -442,6 +461,8 @@ def connect_surface(graph, fluid, membrane, facets, A, r0, reach=None, rel="surf
             dv = min_image_np(dv, L, per)
             edge = max(edge, float(np.sqrt((dv ** 2).sum(1)).max()))
     reach = REACH * edge if reach is None else positive("connect_surface", "reach", reach, "m")
+    r0 = positive("connect_surface", "r0", r0, "m")
+    rc = _range("connect_surface", r0, rc)
     tag = _tag("connect_surface", rel)
     own = owned_facets(f, ms.n)
     if f"{tag}_own" in ms.fields or f"{tag}_close" in fl.set.fields:
@@ -453,9 +474,9 @@ def connect_surface(graph, fluid, membrane, facets, A, r0, reach=None, rel="surf
     ms.require(spec, own)
     try:
         out = {
-            "contact": graph.connect(mem, f"{tag}_contact", fl, SurfaceContact(r0, reach, tag)),
-            "push": graph.connect(fl, f"{tag}_push", fl, SurfacePush(A, r0, tag)),
-            "reaction": graph.connect(fl, f"{tag}_reaction", mem, SurfaceReaction(A, r0, reach, tag)),
+            "contact": graph.connect(mem, f"{tag}_contact", fl, SurfaceContact(rc, reach, tag)),
+            "push": graph.connect(fl, f"{tag}_push", fl, SurfacePush(A, r0, tag, rc=rc)),
+            "reaction": graph.connect(fl, f"{tag}_reaction", mem, SurfaceReaction(A, r0, reach, tag, rc=rc)),
         }
     except BaseException:
         for key in set(graph.edges) - before:

@@ -142,3 +142,19 @@ def test_train_defaults_per_preset_and_explicit_values():
     assert (cfg.n_step, cfg.reward_scale) == (3, 2.5)
     with pytest.raises(ValueError, match="n_step"):
         train_setup(parser().parse_args(["train", "--n-step", "0"]))
+
+
+def test_parallel_evaluation_equals_the_serial_one(straight, tmp_path):
+    """Two worker processes (one thread each, their own scene from the checkpoint) give every episode of the
+    in-process evaluation bit for bit: each episode depends on its policy, seed and hold only."""
+    from pnd.scenes.peristalsis.evaluation import evaluate
+
+    out, _, _ = straight
+    serial = evaluate(str(out), seeds=2, holds=(1, 2), write=False)
+    parallel = evaluate(str(out), seeds=2, holds=(1, 2), write=False, workers=2)
+    for k in ("greedy", "random", "wave"):
+        assert parallel[k]["dimensionless_reward"] == serial[k]["dimensionless_reward"], k
+        assert parallel[k]["actions"] == serial[k]["actions"], k
+    assert parallel["wave"]["dimensionless_reward_by_hold"] == serial["wave"]["dimensionless_reward_by_hold"]
+    with pytest.raises(TrainingError, match="workers"):
+        evaluate(str(out), seeds=2, workers=0)

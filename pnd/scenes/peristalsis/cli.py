@@ -172,6 +172,9 @@ def parser(prog: str = "peristalsis") -> argparse.ArgumentParser:
     e.add_argument("run", help="run directory holding checkpoint.pt")
     e.add_argument("--seeds", type=int, default=3, help="episodes (seeds) per policy")
     e.add_argument("--holds", default="1,2,3", help="hold times (actions per section) tried for the wave")
+    e.add_argument("--workers", type=int, default=1,
+                   help="processes running the episodes side by side (one thread each); the result does not "
+                        "depend on it")
     e.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     r = sub.add_parser("render", formatter_class=fmt, help="videos of the untrained, partly trained and trained policy",
@@ -287,7 +290,8 @@ def _evaluate(a):
 
     holds = _holds(a.holds)
     _check_number("--seeds", a.seeds, low=1, integer=True)
-    res = evaluate(a.run, seeds=a.seeds, holds=holds, progress=not a.no_progress)
+    _check_number("--workers", a.workers, low=1, integer=True)
+    res = evaluate(a.run, seeds=a.seeds, holds=holds, progress=not a.no_progress, workers=a.workers)
     for k in ("greedy", "random", "wave"):
         r = res[k]
         print(f"{k:7s} D = {r['dimensionless_reward_mean']:+.3f} +- {r['dimensionless_reward_std']:.3f}   "

@@ -89,56 +89,82 @@ def stats(recs):
     }
 
 
-def evaluate_scene(scene, seeds: int = 3, holds=(1, 2, 3), greedy: bool = True, progress: bool = False) -> dict:
-    """Evaluate the scene's current network (see the module docstring); returns the result dict.
+def _jobs(seeds: int, holds, greedy: bool) -> list[tuple[str, int, int]]:
+    """The evaluation's episodes in their fixed order: ``(policy, seed, hold)`` (hold 0: no wave)."""
+    jobs = [("greedy", s, 0) for s in range(seeds)] if greedy else []
+    jobs += [("random", s, 0) for s in range(seeds)]
+    jobs += [("wave", s, int(h)) for h in holds for s in range(seeds)]
+    return jobs
 
-    ``progress``: a tqdm bar over the ``seeds x (greedy + random + len(holds))`` episodes.
-    """
-    if seeds < 1:
-        raise TrainingError(f"seeds must be >= 1, got {seeds!r}")
-    if greedy:
-        _check_finite_network(scene.network)
-    rest = scene.rest
-    out = {}
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
 
-        bar = tqdm(total=seeds * (int(greedy) + 1 + len(holds)), unit="ep", desc="evaluate", dynamic_ncols=True)
-
-    def episode(policy, s):
-        rec = run_episode(scene, policy, rest, noise=np.random.default_rng(s))[0]
-        if bar is not None:
-            bar.update(1)
-        return rec
-
-    if greedy:
-        recs = [episode(lambda obs, q: int(np.argmax(q)), s) for s in range(seeds)]
-        out["greedy"] = stats(recs)
-    recs = []
-    for s in range(seeds):
+def _run_job(scene, job) -> dict:
+    """One evaluation episode ``job = (policy, seed, hold)`` on ``scene`` from its rest state."""
+    name, s, h = job
+    if name == "greedy":
+        def policy(obs, q):
+            return int(np.argmax(q))
+    elif name == "random":
         rng = np.random.default_rng(10_000 + s)
-        recs.append(episode(lambda obs, q, rng=rng: int(rng.integers(scene.n_actions)), s))
-    out["random"] = stats(recs)
+
+        def policy(obs, q):
+            return int(rng.integers(scene.n_actions))
+    else:
+        k = {"n": 0}
+
+        def policy(obs, q):
+            a = wave_action(scene, k["n"], h)
+            k["n"] += 1
+            return a
+    return run_episode(scene, policy, scene.rest, noise=np.random.default_rng(s))[0]
+
+
+_worker_scene = None  # the scene of this evaluation worker process (built once by _init_worker)
+
+
+def _init_worker(out: str) -> None:
+    global _worker_scene
+    from pnd.worker_threads import limit_threads
+
+    limit_threads()
+    _worker_scene = scene_from_checkpoint(out)[0]
+
+
+def _worker_job(job) -> dict:
+    return _run_job(_worker_scene, job)
+
+
+def _run_parallel(out: str, jobs, workers: int, bar) -> list[dict]:
+    """The records of ``jobs`` run by ``workers`` single-threaded processes, each with the scene of the run
+    in ``out``; in job order, whichever process finishes first (each episode depends only on its job)."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    from pnd.worker_threads import WORKER_ENV, environ
+
+    with environ(WORKER_ENV), ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"),
+                                                  initializer=_init_worker, initargs=(os.fspath(out),)) as pool:
+        futures = [pool.submit(_worker_job, j) for j in jobs]
+        recs = []
+        for f in futures:
+            recs.append(f.result())
+            if bar is not None:
+                bar.update(1)
+    return recs
+
+
+def _assemble(jobs, recs, holds) -> dict:
+    out = {}
+    for name in ("greedy", "random"):
+        mine = [r for j, r in zip(jobs, recs) if j[0] == name]
+        if mine:
+            out[name] = stats(mine)
     by_hold = {}
     best = None
     for h in holds:
-        recs = []
-        for s in range(seeds):
-            k = {"n": 0}
-
-            def wave(obs, q, k=k, h=h):
-                a = wave_action(scene, k["n"], h)
-                k["n"] += 1
-                return a
-
-            recs.append(episode(wave, s))
-        st = stats(recs)
+        st = stats([r for j, r in zip(jobs, recs) if j[0] == "wave" and j[2] == int(h)])
         by_hold[str(h)] = st["dimensionless_reward_mean"]
         if best is None or st["dimensionless_reward_mean"] > best[1]["dimensionless_reward_mean"]:
             best = (h, st)
-    if bar is not None:
-        bar.close()
     out["wave"] = dict(best[1], hold=int(best[0]), dimensionless_reward_by_hold=by_hold)
     for name in ("greedy", "random"):
         if name in out:
@@ -147,11 +173,63 @@ def evaluate_scene(scene, seeds: int = 3, holds=(1, 2, 3), greedy: bool = True, 
     return out
 
 
-def evaluate(out: str, seeds: int = 3, holds=(1, 2, 3), write: bool = True, progress: bool = False) -> dict:
+def _check_request(seeds, holds, workers) -> None:
+    if isinstance(seeds, bool) or not isinstance(seeds, (int, np.integer)) or seeds < 1:
+        raise TrainingError(f"seeds must be a positive integer, got {seeds!r}")
+    if not holds or any(int(h) < 1 for h in holds):
+        raise TrainingError(f"holds must be positive integers, got {holds!r}")
+    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
+        raise TrainingError(f"workers must be a positive integer, got {workers!r}")
+
+
+def evaluate_scene(scene, seeds: int = 3, holds=(1, 2, 3), greedy: bool = True, progress: bool = False) -> dict:
+    """Evaluate the scene's current network (see the module docstring); returns the result dict.
+
+    ``progress``: a tqdm bar over the ``seeds x (greedy + random + len(holds))`` episodes.
+    """
+    _check_request(seeds, holds, 1)
+    if greedy:
+        _check_finite_network(scene.network)
+    jobs = _jobs(seeds, holds, greedy)
+    bar = _bar(len(jobs)) if progress else None
+    recs = []
+    for j in jobs:
+        recs.append(_run_job(scene, j))
+        if bar is not None:
+            bar.update(1)
+    if bar is not None:
+        bar.close()
+    return _assemble(jobs, recs, holds)
+
+
+def _bar(total: int):
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, unit="ep", desc="evaluate", dynamic_ncols=True)
+
+
+def evaluate(out: str, seeds: int = 3, holds=(1, 2, 3), write: bool = True, progress: bool = False,
+             workers: int = 1) -> dict:
     """Evaluate the run in directory ``out``; writes ``out/evaluation.json`` and ``out/evaluation.png``
-    (the dimensionless reward of each policy: mean, standard deviation and every episode)."""
+    (the dimensionless reward of each policy: mean, standard deviation and every episode).
+
+    ``workers``: processes running the ``seeds x (2 + len(holds))`` episodes side by side (one thread
+    each, every one with its own copy of the scene); the result does not depend on it, since every
+    episode starts from the rest state with its own seed.  A ``paper`` episode takes minutes, so on
+    two cores ``workers=2`` halves the evaluation's wall time."""
+    _check_request(seeds, holds, workers)
     scene, state = scene_from_checkpoint(out)
-    res = evaluate_scene(scene, seeds=seeds, holds=holds, progress=progress)
+    if workers == 1:
+        res = evaluate_scene(scene, seeds=seeds, holds=holds, progress=progress)
+    else:
+        _check_finite_network(scene.network)
+        jobs = _jobs(seeds, holds, True)
+        bar = _bar(len(jobs)) if progress else None
+        try:
+            res = _assemble(jobs, _run_parallel(out, jobs, int(workers), bar), holds)
+        finally:
+            if bar is not None:
+                bar.close()
     res = {"run": os.fspath(out), "preset": scene.preset.name, "episodes_trained": int(state["episode"]),
            "seeds": int(seeds), "actions_per_episode": scene.preset.actions, "dT": scene.preset.dT, **res}
     if write:

@@ -62,6 +62,14 @@ def around_bending_bonds(p):
     return np.stack([idx, np.roll(idx, -2, axis=1)], -1).reshape(-1, 2).astype(np.int64)
 
 
+def ring_bonds(p):
+    """Nearest neighbours around every ring (3D): particle ``(ring j, k)`` to ``(ring j, k + 1)``
+    (the hoop fibres of ``contraction="hoop"``, :mod:`pnd.edges.tension`)."""
+    n = p.n_around
+    idx = np.arange(n * p.n_along).reshape(p.n_along, n)
+    return np.stack([idx, np.roll(idx, -1, axis=1)], -1).reshape(-1, 2).astype(np.int64)
+
+
 def ring_triplets(p):
     """Consecutive triplets around every ring (3D): ``((j, k - 1), (j, k), (j, k + 1))``, vertex in the middle.
 

@@ -88,7 +88,16 @@ class Preset:
     distance to the membrane's surface, :mod:`pnd.edges.surface`;
     ``"pairs"``: Eq. 4 between fluid and membrane particles, the paper's),
     ``A_rep`` (J) and ``r_rep`` (m) of the Eq. 4 law;
-    ``wall_viscosity`` (exchange viscous forces, no-slip).
+    ``wall_viscosity`` (exchange viscous forces with every membrane particle within ``h``,
+    :class:`pnd.sph.SolidViscosity`); ``surface_friction`` (with ``coupling="surface"``: the
+    no-slip wall stress ``mu u_t / s`` on the fluid particles the surface touches,
+    :mod:`pnd.edges.surface_friction`) on the particles within ``friction_range`` (m; 0:
+    1.25 ``fluid_spacing``, the first fluid layer) of it.
+
+    Contraction: ``contraction`` (``"axis"``: ``f0`` on every particle of a contracted
+    section towards the tube's axis, the paper's; ``"hoop"``, 3D: a tension
+    ``f0 / (2 sin(pi / n_around))`` (N) along every bond around its rings,
+    :mod:`pnd.edges.tension`, the same force on a round ring that resists lobes).
 
     Bending: ``bend`` (N/m), stiffness of second-neighbour axial bonds
     (:func:`pnd.scenes.peristalsis.geometry.bending_bonds`); ``bend_around``
@@ -144,7 +153,11 @@ class Preset:
     A_rep: float = PAPER["A_rep"]
     r_rep: float = PAPER["r_rep"]
     wall_viscosity: bool = True
+    surface_friction: bool = False
+    friction_range: float = 0.0
+    friction_scale: float = 1.0
     coupling: str = "surface"
+    contraction: str = "axis"
     r_min: float = 0.0
     bend: float = 0.0
     bend_around: float = 0.0
@@ -219,7 +232,7 @@ class Preset:
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
                 if not (k == "f0" and v == 0) and not (k == "mu" and v == 0):
                     raise GraphError(f"{where}: {k} must be a finite number > 0, got {v!r}")
-        for k in ("r_min", "k_stop", "bend", "bend_around", "bend_angle", "damping", "density_tolerance"):
+        for k in ("r_min", "k_stop", "bend", "bend_around", "bend_angle", "damping", "density_tolerance", "friction_range", "friction_scale"):
             v = getattr(self, k)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
                 raise GraphError(f"{where}: {k} must be a finite number >= 0, got {v!r}")
@@ -241,6 +254,13 @@ class Preset:
             raise GraphError(f"{where}: kernel must be 'lucy', 'cubic' or 'wendland', got {self.kernel!r}")
         if self.coupling not in ("surface", "pairs"):
             raise GraphError(f"{where}: coupling must be 'surface' or 'pairs', got {self.coupling!r}")
+        if self.surface_friction and self.coupling != "surface":
+            raise GraphError(f"{where}: surface_friction acts on the membrane's surface; it needs coupling='surface', "
+                             f"got {self.coupling!r}")
+        if self.contraction not in ("axis", "hoop"):
+            raise GraphError(f"{where}: contraction must be 'axis' or 'hoop', got {self.contraction!r}")
+        if self.contraction == "hoop" and self.dim != 3:
+            raise GraphError(f"{where}: contraction='hoop' pulls along the rings of a 3D tube; dim is {self.dim}")
         if self.reset not in ("rest", "continue"):
             raise GraphError(f"{where}: reset must be 'rest' or 'continue', got {self.reset!r}")
         if self.action_space not in ("single", "multi"):

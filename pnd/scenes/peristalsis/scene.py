@@ -26,6 +26,10 @@ import contextlib
 import numpy as np
 
 import pnd
+
+FRICTION_RANGE = 1.25
+"""Default range of the surface friction in fluid spacings: the first fluid layer (at about one spacing from
+the membrane) is within it, the second (at about two) is not."""
 from pnd.errors import GraphError
 from pnd.scenes.peristalsis import geometry
 from pnd.scenes.peristalsis.presets import Preset, get_preset
@@ -70,7 +74,13 @@ class Scene:
 
             g.connect(mem, "damping", mem, BondDamping(p.damping), pairs=bonds)
         g.connect(mem, "tether", mem, pnd.Tether(k=p.k_tether))
-        g.connect(mem, "contract", mem, pnd.Drive(p.f0, field="gate", axis=(np.zeros(dim), np.eye(dim)[0])))
+        if p.contraction == "hoop":
+            from pnd.edges.tension import GatedTension
+
+            tension = p.f0 / (2.0 * np.sin(np.pi / p.n_around))  # N: f0 towards the centre of a round ring
+            g.connect(mem, "contract", mem, GatedTension(tension), pairs=geometry.ring_bonds(p))
+        else:
+            g.connect(mem, "contract", mem, pnd.Drive(p.f0, field="gate", axis=(np.zeros(dim), np.eye(dim)[0])))
         if p.r_min > 0 and p.k_stop > 0:
             from pnd.scenes.peristalsis.stop import RadialStop
 
@@ -96,7 +106,14 @@ class Scene:
 
                 self._facets = surface_facets(bonds, dim, mem.n)
                 self._facet_signs = geometry.outward_signs(p, xm, self._facets)
-                connect_surface(g, fl, mem, self._facets, A=p.A_rep, r0=p.r_rep)
+                rc = None
+                if p.surface_friction:  # the search must reach the first fluid layer, which sits beyond r_rep
+                    rc = max(p.r_rep, p.friction_range or FRICTION_RANGE * p.fluid_spacing)
+                surf = connect_surface(g, fl, mem, self._facets, A=p.A_rep, r0=p.r_rep, rc=rc)
+                if p.surface_friction:
+                    from pnd.edges.surface_friction import connect_surface_friction
+
+                    connect_surface_friction(g, fl, mem, surf, mu=p.mu, rho0=p.rho0, scale=p.friction_scale)
             else:
                 g.connect(fl, "repulsion", mem, Repulsion(A=p.A_rep, r0=p.r_rep))
             self.fluid = fl

@@ -197,14 +197,15 @@ def squeeze(variant: str, seconds: float = 3.0, snapshot_at: float = 1.0, extra:
     return out
 
 
-def wall_friction(seconds: float = 8.0, u_target: float = 5e-3) -> dict:
+def wall_friction(seconds: float = 8.0, u_target: float = 5e-3, extra: dict | None = None) -> dict:
     """Mean axial fluid velocity (m/s) of the two-section tube driven by a body force along its axis,
     the membrane held by stiff tethers, against the no-slip Poiseuille mean ``g R^2 / (8 nu)`` = ``u_target``
     (m/s) at the membrane's radius R; the body force is chosen to give ``u_target``.  ``seconds`` (s)
-    must cover a few viscous times ``R^2 / nu`` (6 s at the paper's parameters)."""
+    must cover a few viscous times ``R^2 / nu`` (6 s at the paper's parameters).  ``extra``: further preset
+    overrides (e.g. the wall model)."""
     from pnd.scenes.peristalsis.scene import build
 
-    sc = build("paper", **dict(SHORT, k_tether=20.0))
+    sc = build("paper", **(dict(SHORT, k_tether=20.0) | dict(extra or {})))
     p = sc.preset
     nu = p.mu / p.rho0
     g = 8.0 * nu * u_target / p.radius ** 2
