@@ -41,3 +41,23 @@ def test_force_budget_sums_to_the_tick_and_holds_the_drive():
     assert sum(budget.values()) == pytest.approx(whole, rel=1e-9, abs=1e-12)
     drive = [v for k, v in budget.items() if "contract" in k]
     assert drive == [pytest.approx(-sel.sum() * sc.preset.f0, rel=1e-12)]
+
+
+@pytest.mark.parametrize("name", list(S.WALLS))
+def test_wall_runs_are_valid_presets(name):
+    p = get_preset("paper", **S.variant_overrides("no_slip"), **S.WALLS[name], density_tolerance=0.2)
+    assert p.n_sections == 2 and p.fluid
+    assert set(S.WALL_POISEUILLE) <= set(S.WALLS)
+
+
+def test_hoop_contraction_pulls_a_round_section_with_the_papers_force():
+    """On the undeformed (round) rings the hoop tension's radial force on the contracted section is -N_s f0, the
+    axial drive's; the open section feels none."""
+    from pnd.scenes.peristalsis.scene import build
+
+    sc = build("paper", settle=False, **S.variant_overrides("dry"), contraction="hoop")
+    sc.apply(0)
+    for section, expect in ((0, -np.count_nonzero(sc.section == 0) * sc.preset.f0), (1, 0.0)):
+        budget = S._force_budget(sc, sc.section == section)
+        drive = [v for k, v in budget.items() if "contract" in k]
+        assert drive == [pytest.approx(expect, rel=1e-9, abs=1e-15)]

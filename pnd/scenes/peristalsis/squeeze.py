@@ -31,9 +31,11 @@ at the membrane radius.
 
     python -m pnd.scenes.peristalsis.squeeze --out results/squeeze [--seconds 3] [--no-fine]
     python -m pnd.scenes.peristalsis.squeeze --out results/squeeze --diagnostics --seconds 2
+    python -m pnd.scenes.peristalsis.squeeze --out results/squeeze --walls
 
 writes ``squeeze.json`` and ``squeeze.png`` (closure against time; rings at 1 s), resp.
-``diagnostics.json`` (the no-slip variant with each change of :data:`DIAGNOSTICS`).
+``diagnostics.json`` (the no-slip variant with each change of :data:`DIAGNOSTICS`), resp. ``walls.json``
+and ``walls.png`` (each contraction and wall model of :data:`WALLS`).
 """
 from __future__ import annotations
 
@@ -81,6 +83,24 @@ DIAGNOSTICS = {
 """The ``--diagnostics`` runs: the no-slip variant with one preset parameter changed each (J, N/m, Pa s)."""
 
 
+WALLS = {
+    "axis_solid_viscosity": {},
+    "axis_free_slip": {"wall_viscosity": False},
+    "axis_surface_friction": {"wall_viscosity": False, "surface_friction": True},
+    "hoop_solid_viscosity": {"contraction": "hoop"},
+    "hoop_free_slip": {"contraction": "hoop", "wall_viscosity": False},
+    "hoop_surface_friction": {"contraction": "hoop", "wall_viscosity": False, "surface_friction": True},
+    "hoop_surface_friction_x2.5": {"contraction": "hoop", "wall_viscosity": False, "surface_friction": True,
+                                   "friction_scale": 2.5},
+}
+"""The ``--walls`` runs: the no-slip variant with each contraction (``axis``: the paper's force towards the
+axis; ``hoop``: the same force on a round ring as tension along the rings) and wall model (``SolidViscosity``
+over ``h``, none, the surface friction of :mod:`pnd.edges.surface_friction`), every run with the density
+guard at 0.2 so that each reaches its end (the largest density excess is recorded)."""
+WALL_POISEUILLE = ("axis_solid_viscosity", "axis_surface_friction", "hoop_surface_friction_x2.5")
+"""The wall models whose straight-tube Poiseuille flux ``--walls`` measures (the contraction does not matter there)."""
+
+
 def lubrication_radius(t, a0: float, force: float, mu: float, ls: float):
     """Radius (m) at times ``t`` (s) of a uniform cylinder (rest radius ``a0``, m; length ``ls``, m)
     squeezed by ``force`` (N) with outflow at both ends through fluid of viscosity ``mu`` (Pa s):
@@ -125,7 +145,9 @@ def squeeze(variant: str, seconds: float = 3.0, snapshot_at: float = 1.0, extra:
     """Run one variant for ``seconds`` (s) of contraction; returns its time series and a snapshot.
 
     Keys: ``t_s``, ``radius_over_R`` (section 0), ``end_ring_over_R`` (mean of its two end rings),
-    ``middle_ring_over_R``, ``leaked`` (per sample), ``fluid_particles``, ``fluid_spacing_m``,
+    ``middle_ring_over_R``, ``leaked`` (per sample), ``volume_over_rest`` (section 0's enclosed volume over
+    its rest volume), ``fluid_in_section`` (fluid particles within its span over their number at the start),
+    ``density_excess_max`` (largest ``|rho/rho0 - 1|``), ``fluid_particles``, ``fluid_spacing_m``,
     ``wall_s``, ``ms_per_tick``, ``pressure_section_Pa`` / ``pressure_open_Pa`` (mean fluid pressure
     in section 0 and in section 1 per sample), and ``snapshot`` (membrane and nearby fluid positions of
     the end and middle rings at ``snapshot_at`` s, m, and ``force_budget_N``: the radial force on
@@ -145,7 +167,10 @@ def squeeze(variant: str, seconds: float = 3.0, snapshot_at: float = 1.0, extra:
     rest_end = _ring_radius(np.asarray(sc.rest["membrane.x"]), ends)
     rest_mid = _ring_radius(np.asarray(sc.rest["membrane.x"]), middle)
     out: dict = {k: [] for k in ("t_s", "radius_over_R", "end_ring_over_R", "middle_ring_over_R", "leaked",
-                                 "pressure_section_Pa", "pressure_open_Pa")}
+                                 "pressure_section_Pa", "pressure_open_Pa", "volume_over_rest", "fluid_in_section",
+                                 "density_excess_max")}
+    v_rest = float(sc.section_volumes()[0])
+    n_in0: list = []  # the fluid particles in section 0 at the first sample
     snap = None
 
     def sample(t):
@@ -155,6 +180,17 @@ def squeeze(variant: str, seconds: float = 3.0, snapshot_at: float = 1.0, extra:
         out["end_ring_over_R"].append(_ring_radius(xm, ends) / rest_end)
         out["middle_ring_over_R"].append(_ring_radius(xm, middle) / rest_mid)
         out["leaked"].append(int(sc.leaked()))
+        out["volume_over_rest"].append(float(sc.section_volumes()[0]) / v_rest)
+        if sc.fluid is None:
+            out["fluid_in_section"].append(None)
+            out["density_excess_max"].append(None)
+        else:
+            xf0 = sc.fluid["x"][:, 0]
+            n_in = int(((xf0 >= spans[0][0]) & (xf0 <= spans[0][1])).sum())
+            if not n_in0:
+                n_in0.append(n_in)
+            out["fluid_in_section"].append(n_in / max(n_in0[0], 1))
+            out["density_excess_max"].append(float(np.abs(sc.fluid["rho"] / p.rho0 - 1.0).max()))
         for key, (lo, hi) in zip(("pressure_section_Pa", "pressure_open_Pa"), spans):
             if sc.fluid is None:
                 out[key].append(None)
@@ -284,11 +320,16 @@ def main(argv=None) -> int:
     ap.add_argument("--seconds", type=float, default=3.0, help="contraction time per variant (s)")
     ap.add_argument("--no-fine", action="store_true", help="leave out the 2.8 mm variant (the slowest, ~1 min)")
     ap.add_argument("--no-friction", action="store_true", help="leave out the wall-friction (Poiseuille) run")
+    ap.add_argument("--walls", action="store_true",
+                    help="instead: each contraction and wall model of WALLS, and their Poiseuille flux, into walls.json "
+                         "and walls.png")
     ap.add_argument("--diagnostics", action="store_true",
                     help="instead: the no-slip variant with each change of DIAGNOSTICS (ring bending, stiffer "
                          "around springs, lower viscosity), into diagnostics.json")
     a = ap.parse_args(argv)
     os.makedirs(a.out, exist_ok=True)
+    if a.walls:
+        return _walls(a.out, a.seconds)
     if a.diagnostics:
         diag = {}
         for name, extra in DIAGNOSTICS.items():
@@ -329,6 +370,52 @@ def main(argv=None) -> int:
         json.dump(res, f, indent=1)
     print("wrote", plot(res, os.path.join(a.out, "squeeze.png")))
     return 0
+
+
+def _walls(out: str, seconds: float) -> int:
+    runs = {}
+    for name, extra in WALLS.items():
+        r = squeeze("no_slip", seconds, extra=dict(extra, density_tolerance=0.2))
+        r.pop("snapshot", None)
+        runs[name] = dict(r, overrides=extra)
+        i1 = min(int(np.searchsorted(r["t_s"], 1.0)), len(r["t_s"]) - 1)
+        print(f"{name:<28} R(1 s) = {r['radius_over_R'][i1]:.3f}  R(end) = {r['radius_over_R'][-1]:.3f}  middle ring "
+              f"{r['middle_ring_over_R'][-1]:.3f}  volume {r['volume_over_rest'][-1]:.3f}  fluid left "
+              f"{r['fluid_in_section'][-1]:.3f}  |rho/rho0-1| max {max(r['density_excess_max']):.3f}  leaked max "
+              f"{max(r['leaked'])}", flush=True)
+    flux = {}
+    for name in WALL_POISEUILLE:
+        w = wall_friction(extra=WALLS[name])
+        flux[name] = {k: w[k] for k in ("mean_over_poiseuille", "fluid_outer_radius_over_R", "series")}
+        print(f"{name:<28} Poiseuille: mean velocity {w['mean_over_poiseuille']:.2f} x no-slip", flush=True)
+    with open(os.path.join(out, "walls.json"), "w") as f:
+        json.dump({"seconds": seconds, "runs": runs, "poiseuille": flux}, f, indent=1)
+    print("wrote", plot_walls(runs, os.path.join(out, "walls.png")))
+    return 0
+
+
+def plot_walls(runs: dict, path: str) -> str:
+    """Mean radius, middle ring and enclosed volume of the squeezed section against time, per wall run."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axs = plt.subplots(1, 3, figsize=(13, 4.0), sharex=True)
+    for name, r in runs.items():
+        ls = "-" if name.startswith("hoop") else "--"
+        for ax, key in zip(axs, ("radius_over_R", "middle_ring_over_R", "volume_over_rest")):
+            ax.plot(r["t_s"], r[key], ls, label=name.replace("_", " "))
+    for ax, title in zip(axs, ("section mean radius / R", "middle ring radius / R", "enclosed volume / rest")):
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel("time since contraction (s)")
+        ax.set_ylim(0, 1.05)
+        ax.axhline(0.15 if title != "enclosed volume / rest" else 0.0225, c="0.7", lw=0.8)
+    axs[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
 
 
 if __name__ == "__main__":
