@@ -16,7 +16,10 @@ import time
 #: LAMMPS' ``sph/rhosum`` sums a quartic kernel in 3D (2.1542/h^3 (1 - r^2/h^2)^4), not Lucy, so a
 #: summation tube would not be the same physics (measured on the laptop tube: LAMMPS' densities
 #: equal the quartic sum to 1e-6 and lie 1-2 % below pnd's Lucy sum).
-LAMMPS_SUBSET = {"wall_viscosity": False, "r_min": 0.0, "damping": 0.0, "bend": 0.0, "density": "continuity"}
+LAMMPS_SUBSET = {"wall_viscosity": False, "surface_friction": False, "contraction": "axis", "r_min": 0.0,
+                 "damping": 0.0, "bend": 0.0, "density": "continuity"}
+#: (the surface friction and the hoop tension, which the paper preset has since 2026-12-17, have no LAMMPS style
+#: either: the subset keeps the axial drive LAMMPS' fix addforce gives, and no wall friction, as before)
 
 
 def _build(preset, lmp):

@@ -38,7 +38,11 @@ and write:
   particle gathers ``-w F`` from the fluid particles whose nearest facet it is
   a vertex of.
 
-Both radius passes share one neighbour list of cutoff ``r0 + reach``:
+``connect_surface(..., rc=...)`` widens the contact's search alone to ``rc >= r0`` (m): the nearest facet is
+then recorded (``<rel>_close = rc - s``) for every particle within ``rc``, which
+:mod:`pnd.edges.surface_friction` reads, while the push and its reaction still act within ``r0``.
+
+Both radius passes share one neighbour list of cutoff ``rc + reach``:
 ``reach`` (m) bounds the distance from a facet's owner to its other vertices
 (default ``REACH`` = 1.25 times the longest facet edge at connect time, room
 for the stretch of a contraction).  An owner whose facet outgrows ``reach`` could miss a
@@ -280,6 +284,22 @@ def _reaction_pair(i, j, e, d, r, src, dst, ef, p, acc):
                     f[i, c] -= F * n[j, c]
 
 
+@njit(inline="always")
+@by_name(src=("close", "tri", "w", "n", "ff"), acc=("f",), p=PUSH)
+def _reaction_friction_pair(i, j, e, d, r, src, dst, ef, p, acc):
+    # the push's reaction within r0 and the surface friction's (pnd.edges.surface_friction) within rc, one pass
+    cl = src.close[j]
+    if cl > 0.0:
+        tri, wt = src.tri, src.w
+        f = acc.f
+        for k in range(tri.shape[1]):
+            if tri[j, k] == i:
+                F = push(p.rc - cl, p.A, p.r0) * wt[j, k] if p.rc - cl < p.r0 else 0.0
+                n, ff = src.n, src.ff
+                for c in range(f.shape[1]):
+                    f[i, c] -= F * n[j, c] + wt[j, k] * ff[j, c]
+
+
 def _range(kind, r0, rc):
     """The contact range (m): ``r0`` when None, else at least ``r0``."""
     if rc is None:
@@ -389,13 +409,17 @@ class SurfaceReaction(EdgeKind):
     writes = ("f",)
     pair = staticmethod(_reaction_pair)
 
-    def __init__(self, A, r0, reach, tag="surf", rc=None):
+    def __init__(self, A, r0, reach, tag="surf", rc=None, friction=False):
         self.A = positive("SurfaceReaction", "A", A, "J", allow_zero=True)
         self.r0 = positive("SurfaceReaction", "r0", r0, "m")
         self.rc = _range("SurfaceReaction", self.r0, rc)
         self.reach = positive("SurfaceReaction", "reach", reach, "m")
         self.tag = t = _tag("SurfaceReaction", tag)
         self.src_reads = (f"{t}_close", f"{t}_tri", f"{t}_w", f"{t}_n")
+        self.friction = bool(friction)
+        if self.friction:  # also hand on the surface friction's reaction (its force is in <tag>_ff)
+            self.src_reads += (f"{t}_ff",)
+            self.pair = _reaction_friction_pair
 
     @property
     def cutoff(self) -> float:
@@ -412,7 +436,8 @@ class SurfaceReaction(EdgeKind):
         return {"A": self.A, "r0": self.r0}
 
 
-def connect_surface(graph, fluid, membrane, facets, A, r0, reach=None, rel="surface", rc=None) -> dict:
+def connect_surface(graph, fluid, membrane, facets, A, r0, reach=None, rel="surface", rc=None,
+                    friction: dict | None = None) -> dict:
     """Hold ``fluid`` inside the surface of ``membrane``'s ``facets``; returns the three edge sets.
 
     Parameters
@@ -437,6 +462,12 @@ def connect_surface(graph, fluid, membrane, facets, A, r0, reach=None, rel="surf
         Range of the contact search (m), at least ``r0`` (default ``r0``): the
         nearest facet is recorded for every particle within ``rc`` (what
         :mod:`pnd.edges.surface_friction` reads), the push acts within ``r0``.
+    friction : dict or None
+        The surface's no-slip friction on the fluid within ``rc``
+        (:mod:`pnd.edges.surface_friction`): keyword arguments of
+        :class:`~pnd.edges.surface_friction.SurfaceFriction` besides ``r0`` and
+        ``tag`` (``mu`` (Pa s), ``rho0`` (kg/m^3), optional ``s_min`` (m),
+        ``scale``). Its reaction travels with the push's, in one pass.
     """
     from pnd.topology.facets import owned_facets
 
@@ -464,6 +495,16 @@ def connect_surface(graph, fluid, membrane, facets, A, r0, reach=None, rel="surf
     r0 = positive("connect_surface", "r0", r0, "m")
     rc = _range("connect_surface", r0, rc)
     tag = _tag("connect_surface", rel)
+    fric = None
+    if friction is not None:  # built first: a bad parameter is refused before the graph changes
+        from pnd.edges.surface_friction import SurfaceFriction, SurfaceWallVelocity
+
+        if not isinstance(friction, dict):
+            raise GraphError(f"connect_surface: friction must be a dict of SurfaceFriction's parameters, got {friction!r}")
+        try:
+            fric = (SurfaceWallVelocity(rc, reach, tag), SurfaceFriction(r0=rc, tag=tag, **friction))
+        except TypeError as e:
+            raise GraphError(f"connect_surface: friction: {e}") from None
     own = owned_facets(f, ms.n)
     if f"{tag}_own" in ms.fields or f"{tag}_close" in fl.set.fields:
         raise GraphError(f"connect_surface: a surface {tag!r} exists already on {mem.label!r} or {fl.label!r}; "
@@ -476,8 +517,12 @@ def connect_surface(graph, fluid, membrane, facets, A, r0, reach=None, rel="surf
         out = {
             "contact": graph.connect(mem, f"{tag}_contact", fl, SurfaceContact(rc, reach, tag)),
             "push": graph.connect(fl, f"{tag}_push", fl, SurfacePush(A, r0, tag, rc=rc)),
-            "reaction": graph.connect(fl, f"{tag}_reaction", mem, SurfaceReaction(A, r0, reach, tag, rc=rc)),
         }
+        if fric is not None:
+            out["wall_velocity"] = graph.connect(mem, f"{tag}_wall_velocity", fl, fric[0])
+            out["friction"] = graph.connect(fl, f"{tag}_friction", fl, fric[1])
+        out["reaction"] = graph.connect(fl, f"{tag}_reaction", mem,
+                                        SurfaceReaction(A, r0, reach, tag, rc=rc, friction=fric is not None))
     except BaseException:
         for key in set(graph.edges) - before:
             graph.edges.pop(key)

@@ -18,14 +18,16 @@ radius below ``h`` every fluid particle of the core is within ``h`` of the whole
 held as if by a porous plug (measured in ``docs/flagship.md``: the squeeze study).  Here only the
 particles the surface touches feel the wall, with a stress set by ``mu`` and their distance to it.
 
-Three edge sets (:func:`connect_surface_friction`), ordered by what they read and write:
+``connect_surface(..., rc=..., friction=dict(mu=..., rho0=...))`` connects it with the surface, as two more
+edge sets, ordered by what they read and write:
 
 * :class:`SurfaceWallVelocity` (radius, membrane -> fluid): ``<tag>_vw`` (m/s), the velocity of ``q``;
 * :class:`SurfaceFriction` (self, fluid): adds ``F_i`` to ``f`` and keeps it in ``<tag>_ff`` (N);
-* :class:`SurfaceFrictionReaction` (radius, fluid -> membrane): ``-w_k F_i`` on the vertices.
 
-Both radius passes use the surface's cutoff ``r0 + reach``: every vertex of the facet nearest a fluid
-particle lies within it (the nearest point is within ``r0``, the vertex within an edge of it).
+and the surface's reaction pass (:class:`pnd.edges.surface.SurfaceReaction` with ``friction=True``) hands
+``-w_k F_i`` to the vertices together with the push's reaction.  The radius passes use the surface's cutoff
+``rc + reach``: every vertex of the facet nearest a fluid particle lies within it (the nearest point is within
+``rc``, the vertex within an edge of it).
 """
 from __future__ import annotations
 
@@ -77,18 +79,6 @@ def _friction_node(i, e, dst, ef, p, acc, L, per):
             ff[i, c] += F
 
 
-@njit(inline="always")
-@by_name(src=("close", "tri", "w", "ff"), acc=("f",))
-def _friction_reaction_pair(i, j, e, d, r, src, dst, ef, p, acc):
-    if src.close[j] > 0.0:
-        tri, wt, ff = src.tri, src.w, src.ff
-        f = acc.f
-        for k in range(tri.shape[1]):
-            if tri[j, k] == i:
-                for c in range(f.shape[1]):
-                    f[i, c] -= wt[j, k] * ff[j, c]
-
-
 def _tag(kind, tag):
     if not isinstance(tag, str) or not tag.isidentifier():
         raise GraphError(f"{kind}: tag must be an identifier (it names the fields), got {tag!r}")
@@ -128,7 +118,8 @@ class SurfaceWallVelocity(EdgeKind):
 
 
 class SurfaceFriction(EdgeKind):
-    """The no-slip wall stress ``-mu A u_t / s`` (N) on every fluid particle within ``r0`` of the surface.
+    """The no-slip wall stress ``-mu A u_t / s`` (N) on every fluid particle within ``r0`` of the surface
+    (``r0``: the surface's contact range ``rc``).
 
     Parameters
     ----------
@@ -163,8 +154,8 @@ class SurfaceFriction(EdgeKind):
     def check(self, src, dst, graph):
         missing = [f for f in self.dst_reads if f not in dst.set.fields and f != f"{self.tag}_vw"]
         if missing:
-            raise GraphError(f"SurfaceFriction: fluid {dst.label!r} has no {missing[0]!r}; connect the surface "
-                             f"(rel={self.tag!r}) and its wall velocity first (connect_surface_friction)")
+            raise GraphError(f"SurfaceFriction: fluid {dst.label!r} has no {missing[0]!r}; connect it with the surface: "
+                             f"connect_surface(..., rel={self.tag!r}, friction=dict(mu=..., rho0=...))")
         self._dim = graph.dim
 
     def params(self):
@@ -176,56 +167,4 @@ class SurfaceFriction(EdgeKind):
         return {"mu": self.mu, "r0": self.r0, "s_min": self.s_min, "scale": self.scale}
 
 
-class SurfaceFrictionReaction(EdgeKind):
-    """The friction's reaction ``-w_k F`` (N) on the vertices of each fluid particle's facet (radius, fluid -> membrane)."""
-
-    name = "surface_friction_reaction"
-    connectivity = "radius"
-    symmetric = False
-    writes = ("f",)
-    pair = staticmethod(_friction_reaction_pair)
-
-    def __init__(self, r0, reach, tag="surface"):
-        self.r0 = positive("SurfaceFrictionReaction", "r0", r0, "m")
-        self.reach = positive("SurfaceFrictionReaction", "reach", reach, "m")
-        t = self.tag = _tag("SurfaceFrictionReaction", tag)
-        self.src_reads = (f"{t}_close", f"{t}_tri", f"{t}_w", f"{t}_ff")
-
-    @property
-    def cutoff(self) -> float:
-        return self.r0 + self.reach
-
-    def param_dict(self):
-        return {"r0": self.r0, "reach": self.reach}
-
-
-def connect_surface_friction(graph, fluid, membrane, surface: dict, mu: float, rho0: float, s_min=None,
-                             scale: float = 1.0) -> dict:
-    """No-slip friction of ``fluid`` on the surface ``surface`` (the dict :func:`connect_surface` returned).
-
-    Returns ``{"wall_velocity", "friction", "reaction"}`` edge sets; ``mu`` (Pa s), ``rho0`` (kg/m^3),
-    ``s_min`` (m, default a tenth of the surface's range).
-    """
-    try:
-        contact = surface["contact"].law
-    except (KeyError, TypeError, AttributeError):
-        raise GraphError("connect_surface_friction: surface must be the dict connect_surface returned") from None
-    r0, reach, tag = contact.r0, contact.reach, contact.tag
-    fl, mem = graph.ref(fluid), graph.ref(membrane)
-    laws = (SurfaceWallVelocity(r0, reach, tag), SurfaceFriction(mu, r0, rho0, s_min, tag, scale),
-            SurfaceFrictionReaction(r0, reach, tag))  # every parameter checked before the graph changes
-    before = set(graph.edges)
-    try:
-        return {
-            "wall_velocity": graph.connect(mem, f"{tag}_wall_velocity", fl, laws[0]),
-            "friction": graph.connect(fl, f"{tag}_friction", fl, laws[1]),
-            "reaction": graph.connect(fl, f"{tag}_friction_reaction", mem, laws[2]),
-        }
-    except BaseException:
-        for key in set(graph.edges) - before:
-            graph.edges.pop(key)
-        raise
-
-
-__all__ = ["SurfaceFriction", "SurfaceFrictionReaction", "SurfaceWallVelocity", "connect_surface_friction"]
-
+__all__ = ["SurfaceFriction", "SurfaceWallVelocity"]

@@ -5,7 +5,6 @@ import pytest
 
 import pnd
 from pnd.edges import surface as S
-from pnd.edges.surface_friction import connect_surface_friction
 from pnd.errors import GraphError
 from pnd.topology import tube_lattice
 from pnd.topology.facets import surface_facets
@@ -17,8 +16,8 @@ def _scene(xf, vf, mf, xm, vm, facets, box, s_min=None):
     g = pnd.Graph(3, box)
     fl = g.add_nodes("fluid", pnd.Solid, x=xf, m=mf, v=vf)
     mem = g.add_nodes("membrane", pnd.Solid, x=xm, m=2.5e-4, v=vm)
-    surf = S.connect_surface(g, fl, mem, facets, A=0.0, r0=R0)  # A = 0: only the friction acts
-    connect_surface_friction(g, fl, mem, surf, mu=MU, rho0=RHO0, s_min=s_min)
+    fr = dict(mu=MU, rho0=RHO0) if s_min is None else dict(mu=MU, rho0=RHO0, s_min=s_min)
+    S.connect_surface(g, fl, mem, facets, A=0.0, r0=R0, friction=fr)  # A = 0: only the friction acts
     sim = pnd.Simulation(g, dt=1e-4)
     sim.refresh()
     return fl, mem
@@ -102,16 +101,17 @@ def test_errors_name_the_problem():
     g = pnd.Graph(3, box)
     fl = g.add_nodes("fluid", pnd.Solid, x=[[0.01, 0.01, 0.002]], m=1e-4)
     mem = g.add_nodes("membrane", pnd.Solid, x=xm, m=1e-4)
-    with pytest.raises(GraphError, match="connect_surface returned"):
-        connect_surface_friction(g, fl, mem, {}, mu=MU, rho0=RHO0)
-    surf = S.connect_surface(g, fl, mem, facets, A=0.0, r0=R0)
+    with pytest.raises(GraphError, match="friction"):
+        S.connect_surface(g, fl, mem, facets, A=0.0, r0=R0, friction=0.1)
+    with pytest.raises(GraphError, match="friction"):
+        S.connect_surface(g, fl, mem, facets, A=0.0, r0=R0, friction=dict(mu=MU))  # rho0 missing
     with pytest.raises(GraphError, match="mu"):
-        connect_surface_friction(g, fl, mem, surf, mu=-1.0, rho0=RHO0)
+        S.connect_surface(g, fl, mem, facets, A=0.0, r0=R0, friction=dict(mu=-1.0, rho0=RHO0))
     with pytest.raises(GraphError, match="rho0"):
-        connect_surface_friction(g, fl, mem, surf, mu=MU, rho0=0.0)
-    n_edges = len(g.edges)
-    connect_surface_friction(g, fl, mem, surf, mu=MU, rho0=RHO0)
-    assert len(g.edges) == n_edges + 3
+        S.connect_surface(g, fl, mem, facets, A=0.0, r0=R0, friction=dict(mu=MU, rho0=0.0))
+    assert not g.edges  # every refusal before the graph changed
+    out = S.connect_surface(g, fl, mem, facets, A=0.0, r0=R0, friction=dict(mu=MU, rho0=RHO0))
+    assert set(out) == {"contact", "push", "wall_velocity", "friction", "reaction"} and len(g.edges) == 5
 
 
 def test_preset_needs_the_surface_coupling():

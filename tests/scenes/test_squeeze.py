@@ -45,7 +45,7 @@ def test_force_budget_sums_to_the_tick_and_holds_the_drive():
 
 @pytest.mark.parametrize("name", list(S.WALLS))
 def test_wall_runs_are_valid_presets(name):
-    p = get_preset("paper", **S.variant_overrides("no_slip"), **S.WALLS[name], density_tolerance=0.2)
+    p = get_preset("paper", **(S.variant_overrides("no_slip") | S.WALLS[name] | {"density_tolerance": 0.2}))
     assert p.n_sections == 2 and p.fluid
     assert set(S.WALL_POISEUILLE) <= set(S.WALLS)
 
@@ -55,9 +55,23 @@ def test_hoop_contraction_pulls_a_round_section_with_the_papers_force():
     axial drive's; the open section feels none."""
     from pnd.scenes.peristalsis.scene import build
 
-    sc = build("paper", settle=False, **S.variant_overrides("dry"), contraction="hoop")
+    sc = build("paper", settle=False, **(S.variant_overrides("dry") | {"contraction": "hoop"}))
     sc.apply(0)
     for section, expect in ((0, -np.count_nonzero(sc.section == 0) * sc.preset.f0), (1, 0.0)):
         budget = S._force_budget(sc, sc.section == section)
         drive = [v for k, v in budget.items() if "contract" in k]
         assert drive == [pytest.approx(expect, rel=1e-9, abs=1e-15)]
+
+
+def test_the_paper_coupling_drains_a_closing_section():
+    """The paper preset's hoop tension and surface friction against the axial force and SolidViscosity (the squeeze
+    study's mechanism, docs/flagship.md): after 1.5 s of contraction the section holds well under 0.6 of the fluid
+    and 0.7 of the volume the old coupling keeps (0.42 and 0.55 in results/squeeze/walls.json), and nothing leaks."""
+    new = S.squeeze("no_slip", 1.5, extra=S.WALLS["hoop_surface_friction"] | {"density_tolerance": 0.2})
+    old = S.squeeze("no_slip", 1.5)
+    assert new["fluid_in_section"][-1] < 0.6 * old["fluid_in_section"][-1]
+    assert new["volume_over_rest"][-1] < 0.7 * old["volume_over_rest"][-1]
+    assert max(new["leaked"]) == 0 and max(old["leaked"]) == 0
+    # the paper preset is the new coupling
+    p = get_preset("paper")
+    assert (p.contraction, p.wall_viscosity, p.surface_friction) == ("hoop", False, True)

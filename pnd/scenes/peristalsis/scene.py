@@ -106,14 +106,11 @@ class Scene:
 
                 self._facets = surface_facets(bonds, dim, mem.n)
                 self._facet_signs = geometry.outward_signs(p, xm, self._facets)
-                rc = None
+                rc, friction = None, None
                 if p.surface_friction:  # the search must reach the first fluid layer, which sits beyond r_rep
                     rc = max(p.r_rep, p.friction_range or FRICTION_RANGE * p.fluid_spacing)
-                surf = connect_surface(g, fl, mem, self._facets, A=p.A_rep, r0=p.r_rep, rc=rc)
-                if p.surface_friction:
-                    from pnd.edges.surface_friction import connect_surface_friction
-
-                    connect_surface_friction(g, fl, mem, surf, mu=p.mu, rho0=p.rho0, scale=p.friction_scale)
+                    friction = dict(mu=p.mu, rho0=p.rho0, scale=p.friction_scale)
+                connect_surface(g, fl, mem, self._facets, A=p.A_rep, r0=p.r_rep, rc=rc, friction=friction)
             else:
                 g.connect(fl, "repulsion", mem, Repulsion(A=p.A_rep, r0=p.r_rep))
             self.fluid = fl

@@ -50,23 +50,28 @@ from pnd.scenes.peristalsis.baseline import section_radii
 
 SHORT = {"length": 0.12, "n_along": 20, "n_sections": 2, "n_fluid": 0}
 """The two-section cut of the ``paper`` tube (m, rings, sections; ``n_fluid = 0``: fill the lumen)."""
+AXIS_SOLID = {"contraction": "axis", "wall_viscosity": True, "surface_friction": False, "density_tolerance": 0.1}
+"""The coupling every variant starts from, whatever the ``paper`` preset's own: the paper's force towards the axis
+and ``SolidViscosity`` over h (the paper preset of 2026-12-17 morning, which the committed ``squeeze.json`` and
+``diagnostics.json`` measure)."""
 PAPER_SPACING = 4.2e-3   # m, the paper preset's fluid spacing
 EVERY = 50               # ticks between samples
 
 
 def variant_overrides(name: str) -> dict:
     """The preset overrides of variant ``name`` (see the module docstring)."""
+    base = dict(SHORT, **AXIS_SOLID)
     if name == "dry":
-        return dict(SHORT, fluid=False)
+        return dict(base, fluid=False)
     if name == "free_slip":
-        return dict(SHORT, wall_viscosity=False)
+        return dict(base, wall_viscosity=False)
     if name == "no_slip":
-        return dict(SHORT)
+        return base
     if name == "no_slip_fine":
         s = 2.8e-3
         f = s / PAPER_SPACING
         # dt = 1/1500 s: the acoustic limit 0.25 (h/2)/c0 at h = 6 mm, and a whole divisor of dT = 1 s
-        return dict(SHORT, fluid_spacing=s, h=9e-3 * f, fluid_gap=3.3e-3 * f, r_rep=3e-3 * f, dt=1.0 / 1500)
+        return dict(base, fluid_spacing=s, h=9e-3 * f, fluid_gap=3.3e-3 * f, r_rep=3e-3 * f, dt=1.0 / 1500)
     raise ValueError(f"squeeze: unknown variant {name!r}; valid: dry, free_slip, no_slip, no_slip_fine")
 
 
@@ -241,7 +246,7 @@ def wall_friction(seconds: float = 8.0, u_target: float = 5e-3, extra: dict | No
     overrides (e.g. the wall model)."""
     from pnd.scenes.peristalsis.scene import build
 
-    sc = build("paper", **(dict(SHORT, k_tether=20.0) | dict(extra or {})))
+    sc = build("paper", **(dict(SHORT, k_tether=20.0, **AXIS_SOLID) | dict(extra or {})))
     p = sc.preset
     nu = p.mu / p.rho0
     g = 8.0 * nu * u_target / p.radius ** 2
