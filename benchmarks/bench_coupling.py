@@ -16,9 +16,8 @@ import os
 import sys
 
 COUPLINGS = {
-    "axis + SolidViscosity (the paper preset before 2026-12-17 afternoon)":
-        {"contraction": "axis", "wall_viscosity": True, "surface_friction": False},
-    "hoop + surface friction (the paper preset)": {},
+    "axis + SolidViscosity (the paper preset)": {},
+    "hoop + surface friction": {"contraction": "hoop", "wall_viscosity": False, "surface_friction": True},
 }
 
 

@@ -64,7 +64,7 @@ def test_hoop_contraction_pulls_a_round_section_with_the_papers_force():
 
 
 def test_the_paper_coupling_drains_a_closing_section():
-    """The paper preset's hoop tension and surface friction against the axial force and SolidViscosity (the squeeze
+    """Hoop tension and surface friction against the paper preset's axial force and SolidViscosity (the squeeze
     study's mechanism, docs/flagship.md): after 1.5 s of contraction the section holds well under 0.6 of the fluid
     and 0.7 of the volume the old coupling keeps (0.42 and 0.55 in results/squeeze/walls.json), and nothing leaks."""
     new = S.squeeze("no_slip", 1.5, extra=S.WALLS["hoop_surface_friction"] | {"density_tolerance": 0.2})
@@ -72,6 +72,3 @@ def test_the_paper_coupling_drains_a_closing_section():
     assert new["fluid_in_section"][-1] < 0.6 * old["fluid_in_section"][-1]
     assert new["volume_over_rest"][-1] < 0.7 * old["volume_over_rest"][-1]
     assert max(new["leaked"]) == 0 and max(old["leaked"]) == 0
-    # the paper preset is the new coupling
-    p = get_preset("paper")
-    assert (p.contraction, p.wall_viscosity, p.surface_friction) == ("hoop", False, True)

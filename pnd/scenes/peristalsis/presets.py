@@ -334,14 +334,12 @@ PRESETS["paper"] = Preset(
     fluid_spacing=4.2e-3, n_fluid=PAPER["n_fluid"], fluid_gap=3.3e-3, h=9e-3, c0=1.0, dt=1e-3, dT=1.0,
     r_rep=3e-3, actions=20, settle=1.0, bend=_paper["k_bond"], bend_around=0.2 * _paper["k_bond"],
     r_min=0.1 * 0.025, k_stop=_stop(_paper["f0"]),
-    damping=0.02, contraction="hoop", wall_viscosity=False, surface_friction=True, density_tolerance=0.15,
-    **_paper,
+    damping=0.02, **_paper,
 )
-# paper since 2026-12-17 afternoon: the contraction as hoop tension (the paper's force on a round ring; the
-# axial force folds the ring into lobes that keep a quarter of the section's fluid) and the no-slip wall as a
-# stress on the first fluid layer instead of SolidViscosity over h (which holds a contracted core like a porous
-# plug); the guard at 0.15 because the closing hoop presses the last fluid by 10-13 % at c0 = 1 m/s
-# (docs/flagship.md, "What lets a section close"; docs/paper-parameters.md).
+# The hoop tension and the surface friction (contraction="hoop", wall_viscosity=False, surface_friction=True) drain
+# a closing section twice as far (docs/flagship.md, "What lets a section close") but are not the default: in the
+# full tube's wave their closing sections press the fluid by 16 % at c0 = 1 m/s, past any guard that keeps the
+# fluid weakly compressible; a stiffer fluid needs a smaller dt than the paper's 1e-3 s.
 
 _laptop = _scaled(3, 0.025, 20, 0.6, 80)
 # laptop is the trained default, kept as it was trained (docs/results.md): the paper's particle-pair Eq. 4
