@@ -26,13 +26,13 @@ import contextlib
 import numpy as np
 
 import pnd
+from pnd.errors import GraphError
+from pnd.scenes.peristalsis import geometry
+from pnd.scenes.peristalsis.presets import Preset, get_preset
 
 FRICTION_RANGE = 1.25
 """Default range of the surface friction in fluid spacings: the first fluid layer (at about one spacing from
 the membrane) is within it, the second (at about two) is not."""
-from pnd.errors import GraphError
-from pnd.scenes.peristalsis import geometry
-from pnd.scenes.peristalsis.presets import Preset, get_preset
 
 
 def _dense(act, **kw):
