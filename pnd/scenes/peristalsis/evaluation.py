@@ -19,6 +19,7 @@ contraction along +x) and ``leaked_particles`` (largest count in any episode).
 """
 from __future__ import annotations
 
+import functools
 import json
 import os
 
@@ -118,19 +119,17 @@ def _run_job(scene, job) -> dict:
     return run_episode(scene, policy, scene.rest, noise=np.random.default_rng(s))[0]
 
 
-_worker_scene = None  # the scene of this evaluation worker process (built once by _init_worker)
-
-
-def _init_worker(out: str) -> None:
-    global _worker_scene
+@functools.lru_cache(maxsize=1)
+def _worker_scene(out: str):
+    """The scene of the run in ``out``, built once per evaluation worker process (one thread: the worker's)."""
     from pnd.worker_threads import limit_threads
 
     limit_threads()
-    _worker_scene = scene_from_checkpoint(out)[0]
+    return scene_from_checkpoint(out)[0]
 
 
-def _worker_job(job) -> dict:
-    return _run_job(_worker_scene, job)
+def _worker_job(out: str, job) -> dict:
+    return _run_job(_worker_scene(out), job)
 
 
 def _run_parallel(out: str, jobs, workers: int, bar) -> list[dict]:
@@ -141,9 +140,8 @@ def _run_parallel(out: str, jobs, workers: int, bar) -> list[dict]:
 
     from pnd.worker_threads import WORKER_ENV, environ
 
-    with environ(WORKER_ENV), ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"),
-                                                  initializer=_init_worker, initargs=(os.fspath(out),)) as pool:
-        futures = [pool.submit(_worker_job, j) for j in jobs]
+    with environ(WORKER_ENV), ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
+        futures = [pool.submit(_worker_job, os.fspath(out), j) for j in jobs]
         recs = []
         for f in futures:
             recs.append(f.result())
