@@ -80,6 +80,7 @@ class Guards:
     max_step: float | None = 1.0
     max_speed: float | None = None
     _e0: float | None = field(default=None, repr=False)
+    _peak: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self):
         if int(self.every) != self.every or self.every < 1:
@@ -120,9 +121,20 @@ class Guards:
             raise PlanError(f"Simulation: guards must be a pnd.solver.guards.Guards, True/None or False, got {guards!r}")
         return guards
 
+    def peak_density_deviation(self, reset: bool = False) -> dict:
+        """The largest ``|rho / rho0 - 1|`` (dimensionless) each set with a reference density reached at
+        the checks since the guard was armed or last reset (``{set name: value}``; checked every
+        :attr:`every` ticks, also with ``density_tolerance=None``): how close a run came to its guard.
+        ``reset=True`` returns the values and starts again from zero."""
+        out = dict(self._peak)
+        if reset:
+            self._peak.clear()
+        return out
+
     # -- the checks ----------------------------------------------------------------
     def arm(self, sim):
         self._rho0 = {}
+        self._peak = {}
         for es in sim.graph.edges.values():
             rho0 = getattr(es.law, "rho0", None)
             if rho0 is not None:
@@ -193,8 +205,10 @@ class Guards:
                 if bad.size:
                     return self._event(sim, "density", ns.name, bad, "density is not positive (particles overlapping or c0 too low)")
                 rho0 = self._rho0.get(ns.name)
-                if rho0 is not None and self.density_tolerance is not None:
+                if rho0 is not None:
                     dev = np.abs(rho / rho0 - 1.0)
+                    self._peak[ns.name] = max(self._peak.get(ns.name, 0.0), float(dev.max()))
+                if rho0 is not None and self.density_tolerance is not None:
                     bad = np.flatnonzero(dev > self.density_tolerance)
                     if bad.size:
                         return self._event(sim, "density", ns.name, bad,

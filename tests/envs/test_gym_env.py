@@ -70,8 +70,19 @@ def test_rewards_are_the_trainers(env):
         dxs.append(info["dx"]), rewards.append(r), infos.append(info)
     sc = env.scene
     it = iter(actions)
-    rec, _ = run_episode(sc, lambda o, q: next(it), sc.rest)
+    every, seen = sc.sim.guards.every, []
+
+    def probe(sim):  # what the density guard sees: the state after every check's tick
+        if sim.tick % every == 0:
+            seen.append(float(np.abs(sc.fluid["rho"] / sc.preset.rho0 - 1.0).max()))
+    h = sc.sim.add_hook(probe, every=1, at="post_tick")
+    try:
+        rec, _ = run_episode(sc, lambda o, q: next(it), sc.rest)
+    finally:
+        sc.sim.remove_hook(h)
     assert rec["dx_per_action"] == dxs
+    assert len(seen) == len(actions) * sc.preset.ticks_per_action // every
+    assert rec["max_density_deviation"] == max(seen) < sc.preset.density_tolerance
     assert rewards == [R.agent_reward(dx, sc.fluid_volume, sc.preset.length, sc.section_volume) for dx in dxs]
     assert infos[-1]["dimensionless_reward"] == pytest.approx(rec["dimensionless_reward"], rel=1e-12, abs=1e-15)
     assert infos[-1]["displacement"] == pytest.approx(rec["reward"], rel=1e-12, abs=1e-15)

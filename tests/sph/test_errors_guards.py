@@ -111,3 +111,45 @@ def test_plan_orders_density_eos_walls_forces():
     assert k("water", "sph_eos", "water") < k("water", "sph_wall_sums", "plate") < k("plate", "sph_wall_state", "plate")
     assert k("plate", "sph_wall_state", "plate") < k("plate", "sph_force", "water")
     assert "drho" not in fl.fields  # summation: no continuity rate
+
+
+def _jittered(tol, every=1):
+    from pnd.solver.guards import Guards
+
+    g = pnd.Graph(2, pnd.Box((0, 0), (1, 1), periodic=(True, True)))
+    x = sph.lattice((0, 0), (1, 1), 0.1)
+    x += np.random.default_rng(3).uniform(-0.03, 0.03, x.shape)
+    fl = g.add_nodes("water", pnd.Fluid, x=x, m=1000.0 * 0.01)
+    sph.fluid(g, fl, h=0.25, rho0=1000, c0=1, mu=1e-3, density="summation")  # rho from the jittered positions
+    sim = pnd.Simulation(g, dt=1e-3, guards=Guards(every=every, density_tolerance=tol))
+    seen = []  # the deviation after every tick that the guard checks (sim.tick is already the next one)
+
+    def probe(s):
+        if s.tick % every == 0:
+            seen.append(float(np.abs(fl["rho"] / 1000.0 - 1.0).max()))
+    sim.add_hook(probe, every=1, at="post_tick")
+    return sim, seen
+
+
+@pytest.mark.parametrize("every", [1, 3])
+def test_peak_density_deviation_is_the_largest_the_checks_saw(every):
+    # the post-tick hook sees the state of the same ticks as the guard's check: the peak is their maximum
+    sim, seen = _jittered(None, every)
+    sim.run(30)
+    assert len(seen) == 30 // every and max(seen) > 0.0
+    assert sim.guards.peak_density_deviation() == {"water": pytest.approx(max(seen), rel=0, abs=0)}
+    assert sim.guards.peak_density_deviation(reset=True)["water"] == max(seen)
+    assert sim.guards.peak_density_deviation() == {}
+    seen.clear()
+    sim.run(every)
+    assert sim.guards.peak_density_deviation()["water"] == seen[-1]
+
+
+def test_peak_density_deviation_holds_the_value_that_tripped_the_guard():
+    sim, seen = _jittered(None)
+    sim.run(10)
+    tol = 0.5 * max(seen)  # a tolerance the run is known to pass
+    sim2, seen2 = _jittered(tol)
+    with pytest.raises(pnd.RunError, match="rho/rho0"):
+        sim2.run(10)
+    assert sim2.guards.peak_density_deviation()["water"] > tol

@@ -29,7 +29,7 @@ from pnd.learn.trainer import TrainOptions as _GenericOptions
 from pnd.learn.trainer import check_options
 
 CSV_COLUMNS = ("episode", "epsilon", "reward", "dimensionless_reward", "agent_return", "leaked", "contractions",
-               "swept_measured", "wave_speed_cm_s", "loss", "mae", "wall_s", "actions")
+               "swept_measured", "wave_speed_cm_s", "max_density_deviation", "loss", "mae", "wall_s", "actions")
 
 
 def wave_speed(actions, n_sections: int, section_length: float, dT: float, action_space: str = "single") -> float:
@@ -90,6 +90,8 @@ def run_episode(scene, policy, start_state, learn=None, noise=None):
     leaked, onsets, swept_meas = 0, 0, 0.0
     losses, maes = [], []
     x_start = scene.com()
+    if sim.guards is not None:
+        sim.guards.peak_density_deviation(reset=True)
     try:
         for _ in range(p.actions):
             x0 = scene.com()
@@ -126,6 +128,9 @@ def run_episode(scene, policy, start_state, learn=None, noise=None):
         "contractions": int(onsets),
         "swept_measured": float(swept_meas),
         "wave_speed_cm_s": wave_speed(actions, p.n_sections, p.section_length, p.dT, p.action_space),
+        # how close the episode came to the density guard (checked every guard interval)
+        "max_density_deviation": (float(sim.guards.peak_density_deviation().get(scene.fluid.name, 0.0))
+                                  if sim.guards is not None and scene.fluid is not None else float("nan")),
         "loss": float(np.mean(losses)) if losses else float("nan"),
         "mae": float(np.mean(maes)) if maes else float("nan"),
         "actions": "-".join(str(a) for a in actions),
