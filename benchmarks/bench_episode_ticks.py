@@ -103,10 +103,8 @@ def main(argv=None) -> int:
     if a.child:
         print(json.dumps(child(a.preset, a.actions, a.seed, sets, a.skin)), flush=True)
         return 0
-    child_argv = [x for x in argv if x not in ("--side-by-side",)]
-    if "--side-by-side" in argv:  # the children need every option but this one
-        i = argv.index("--side-by-side")
-        child_argv = argv[:i] + argv[i + 2:]
+    child_argv = [f"--preset={a.preset}", f"--actions={a.actions}", f"--seed={a.seed}"]
+    child_argv += [f"--set={s}" for s in a.set] + ([f"--skin={a.skin}"] if a.skin is not None else [])
     load = os.getloadavg()
     print(f"bench_episode_ticks: {a.preset}, {a.actions} random actions (seed {a.seed}), sets {sets or '-'}, "
           f"skin {a.skin if a.skin is not None else 0.2}; {os.cpu_count()} CPUs, load {load[0]:.2f} at start")

@@ -148,8 +148,9 @@ def test_peak_density_deviation_is_the_largest_the_checks_saw(every):
 def test_peak_density_deviation_holds_the_value_that_tripped_the_guard():
     sim, seen = _jittered(None)
     sim.run(10)
-    tol = 0.5 * max(seen)  # a tolerance the run is known to pass
+    tol = 0.5 * max(seen)  # a tolerance the same run is known to exceed within 10 ticks
     sim2, seen2 = _jittered(tol)
     with pytest.raises(pnd.RunError, match="rho/rho0"):
         sim2.run(10)
-    assert sim2.guards.peak_density_deviation()["water"] > tol
+    # the post-tick probe ran just before the check that raised: the peak is that tick's deviation
+    assert sim2.guards.peak_density_deviation()["water"] == max(seen2) == seen2[-1] > tol
