@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import itertools
 import os
 import pickle
 import sys
@@ -331,6 +332,26 @@ class _Cache(caching.FunctionCache):
         if self._enabled and _TREE.fresh():
             super()._save_overload(sig, data)
 
+
+def _unique_symbols() -> None:
+    """Number this process's compiled functions from a random start, so that no two processes name
+    different code alike.
+
+    Numba names every compiled function (its LLVM symbol) by qualified name and a per-process
+    counter. Two processes that compile the same factory's closures in the same order number
+    them alike, so the kernel cache can hold two different ``newton_loop.<locals>.selfs`` under one
+    symbol. A process that loads both then links the second caller to the first one's code (the
+    threaded parfor bodies are shared by name): silently wrong numbers. With the counter started
+    at a random 64-bit offset, the names of two processes' functions differ.
+    """
+    from numba.core import bytecode
+
+    ident = getattr(bytecode, "FunctionIdentity", None)
+    if ident is not None and isinstance(getattr(ident, "_unique_ids", None), itertools.count):
+        ident._unique_ids = itertools.count(int.from_bytes(os.urandom(8), "little") >> 2)
+
+
+_unique_symbols()
 
 _CACHED: "weakref.WeakSet" = weakref.WeakSet()  # the registry of dispatchers with pnd's cache
 

@@ -90,6 +90,53 @@ def test_a_fresh_process_loads_every_kernel_and_an_edited_kind_compiles_anew(tmp
     np.testing.assert_allclose(edited["f"], _expected_force(4.0), rtol=1e-14)  # the new code runs
 
 
+# Two closures of one factory, each calling a threaded inner kernel: the shape of pnd's neighbour loops
+# (a serial wrapper calling a prange pass), whose threaded body numba shares between callers by symbol name.
+SCALER = """
+import json, sys
+import numba
+import numpy as np
+from pnd import jit
+
+def make(c):
+    @jit.njit(parallel=True)
+    def scale(a):
+        for i in numba.prange(a.shape[0]):
+            a[i] = c * a[i]
+
+    @jit.njit
+    def outer(a):
+        scale(a)
+    return outer
+
+out = []
+for c in sys.argv[1:]:
+    a = np.ones(4)
+    make(float(c))(a)
+    out.append(float(a[0]))
+print(json.dumps({"out": out, **jit.cache_stats()}))
+"""
+
+
+def test_kernels_compiled_by_different_processes_never_share_code_when_loaded_together(tmp_path):
+    """Process A compiles the factor-2 kernel, B (the same script, so the same compile order) the
+    factor-3 one; a process loading both from disk must run each one's own code (numba numbers its
+    symbols per process, so A's and B's would share names without pnd.jit's random numbering)."""
+    env = dict(os.environ, PND_CACHE_DIR=str(tmp_path / "kernels"), PND_QUIET="1")
+
+    def run(*factors):
+        r = subprocess.run([sys.executable, "-c", SCALER, *map(str, factors)], env=env, capture_output=True,
+                           text=True, timeout=600)
+        assert r.returncode == 0, r.stderr
+        return json.loads(r.stdout.strip().splitlines()[-1])
+
+    assert run(2)["out"] == [2.0] and run(3)["out"] == [3.0]
+    for order in ((2, 3), (3, 2)):
+        both = run(*order)
+        assert both["misses"] == 0 and both["hits"] > 0  # both came from disk
+        assert both["out"] == [float(c) for c in order]
+
+
 def _factory(fn, c):
     @jit.njit
     def k(a):
