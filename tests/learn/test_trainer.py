@@ -128,20 +128,56 @@ def test_evaluate_writes_the_keys(straight, tmp_path):
 
 
 def test_train_defaults_per_preset_and_explicit_values():
-    """The README's default command trains laptop with two-step returns and rewards x10; tiny and paper
-    keep the paper's one-step target and unscaled rewards; explicit options win."""
+    """The README's default command trains laptop with two-step returns and rewards x10; tiny keeps the
+    paper's one-step target and unscaled rewards; explicit options win."""
     from pnd.scenes.peristalsis.cli import parser, train_setup
 
     opt, cfg = train_setup(parser().parse_args(["train"]))
-    assert (opt.preset, opt.episodes, opt.symmetry) == ("laptop", 250, True)
-    assert (cfg.n_step, cfg.reward_scale, cfg.epsilon_episodes, cfg.gamma) == (2, 10.0, 100, 0.5)
-    for preset in ("tiny", "paper"):
-        _, cfg = train_setup(parser().parse_args(["train", "--preset", preset]))
-        assert (cfg.n_step, cfg.reward_scale) == (1, 1.0)
+    assert (opt.preset, opt.episodes, opt.symmetry, opt.workers, opt.checkpoint_every) == ("laptop", 250, True, 1, 50)
+    assert (cfg.n_step, cfg.reward_scale, cfg.epsilon_episodes, cfg.epsilon_end, cfg.gamma) == (2, 10.0, 100, 0.1, 0.5)
+    _, cfg = train_setup(parser().parse_args(["train", "--preset", "tiny"]))
+    assert (cfg.n_step, cfg.reward_scale) == (1, 1.0)
     _, cfg = train_setup(parser().parse_args(["train", "--n-step", "3", "--reward-scale", "2.5"]))
     assert (cfg.n_step, cfg.reward_scale) == (3, 2.5)
     with pytest.raises(ValueError, match="n_step"):
         train_setup(parser().parse_args(["train", "--n-step", "0"]))
+
+
+def test_the_paper_presets_default_training_is_the_committed_run():
+    """``train --preset paper`` is the run committed in results/paper (its fingerprint: the scene with
+    the training guard, the DQN config, augmentation, updates per step and workers), so the issue's
+    short command reproduces it; explicit options and --set still win."""
+    from pnd.scenes.peristalsis.cli import parser, train_setup
+    from pnd.scenes.peristalsis.presets import get_preset
+
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    with open(os.path.join(root, "results", "paper", "summary.json")) as f:
+        done = json.load(f)
+    fp = done["fingerprint"]
+    opt, cfg = train_setup(parser().parse_args(["train", "--preset", "paper"]))
+    assert get_preset("paper", **opt.overrides).to_dict() == fp["preset"]
+    assert cfg.to_dict() == fp["dqn"]
+    assert (opt.episodes, opt.seed, opt.symmetry, opt.updates_per_step, opt.workers) == (
+        done["episodes"], fp["seed"], fp["symmetry"], fp["updates_per_step"], fp["workers"])
+    opt, cfg = train_setup(parser().parse_args(["train", "--preset", "paper", "--workers", "1", "--n-step", "1",
+                                                "--set", "density_tolerance=0.1"]))
+    assert (opt.workers, cfg.n_step, get_preset("paper", **opt.overrides).density_tolerance) == (1, 1, 0.1)
+
+
+@pytest.mark.parametrize("preset", ["paper", "laptop", "tiny"])
+def test_config_paper_is_table_1(preset):
+    """``--config paper``: the paper's Table 1 and text (gamma 0.5, mse, Adam, epsilon 1.0 -> 0.1 decaying
+    linearly over 30,000 episodes, 30,000 episodes) with its one-step target on the plain reward, no
+    augmentation and one process, whatever the preset."""
+    from pnd.scenes.peristalsis.cli import parser, train_setup
+
+    opt, cfg = train_setup(parser().parse_args(["train", "--preset", preset, "--config", "paper"]))
+    assert (cfg.gamma, cfg.loss, cfg.optimizer, cfg.epsilon_start, cfg.epsilon_end, cfg.epsilon_episodes) == (
+        0.5, "mse", "adam", 1.0, 0.1, 30000)
+    assert (opt.episodes, cfg.n_step, cfg.reward_scale, opt.symmetry, opt.updates_per_step, opt.workers) == (
+        30000, 1, 1.0, False, 1, 1)
+    opt, _ = train_setup(parser().parse_args(["train", "--preset", preset, "--config", "paper", "--episodes", "7"]))
+    assert opt.episodes == 7
 
 
 def test_parallel_evaluation_equals_the_serial_one(straight, tmp_path):

@@ -20,25 +20,43 @@ import json
 import math
 import sys
 
-# Exploration schedule defaults per preset (episodes of linear decay 1.0 -> 0.1).
-# The paper decays over 30,000 episodes; the smaller presets learn in fewer
-# episodes, so their default decays over the part of a typical run shown here.
-EPSILON_EPISODES = {"paper": 30000, "laptop": 100, "tiny": 100}
-EPISODES = {"paper": 30000, "laptop": 250, "tiny": 150}
-# Replay capacity: symmetry stores 10 transitions per step, so the small presets keep 50,000.
+# Training defaults per preset, the "pnd" configuration (``train --config pnd``, the default).
+# The paper preset's are those of results/paper (20 episodes in 1.9 h on 2 cores, the wave by
+# episode 8, docs/results.md); each choice was compared on the laptop tube first
+# (results/sample-efficiency, docs/flagship.md "How few episodes").
+# Exploration: episodes of the linear decay epsilon_start -> epsilon_end.
+EPSILON_EPISODES = {"paper": 10, "laptop": 100, "tiny": 100}
+EPSILON_END = {"paper": 0.05, "laptop": 0.1, "tiny": 0.1}
+EPISODES = {"paper": 20, "laptop": 250, "tiny": 150}
+# Replay capacity: symmetry stores 10 transitions per step, so the small presets keep 50,000
+# (the paper run's 20 x 20 x 10 = 4,000 fit in 10,000).
 REPLAY = {"paper": 10000, "laptop": 50000, "tiny": 50000}
-# Symmetry augmentation (pnd.scenes.peristalsis.training.TrainOptions.symmetry): off for the paper's preset.
-SYMMETRY = {"paper": False, "laptop": True, "tiny": True}
-# Rewards in the TD target (pnd.learn.nstep).  The laptop tube's fluid keeps flowing from one
-# action into the next, which the sensors (which section contracts now) do not show; with the
-# paper's one-step target 1 of 3 seeds learned the wave, with two steps the rewards that follow
-# an action are credited to it (docs/paper-parameters.md, docs/results.md).
-N_STEP = {"paper": 1, "laptop": 2, "tiny": 1}
-# Reward scale (pnd.learn.config.DQNConfig.reward_scale): the laptop tube's agent rewards are
-# ~0.05 per action and its Q-values ~0.1, so the Q-value gaps between actions (~0.01) are no larger
-# than Adam's jitter at lr 1e-3; x10 makes them ten times larger than it.
-REWARD_SCALE = {"paper": 1.0, "laptop": 10.0, "tiny": 1.0}
-
+# Symmetry augmentation (pnd.scenes.peristalsis.training.TrainOptions.symmetry).
+SYMMETRY = {"paper": True, "laptop": True, "tiny": True}
+# Rewards in the TD target (pnd.learn.nstep).  The tube's fluid keeps flowing from one action into
+# the next, which the sensors (which section contracts now) do not show; with the paper's one-step
+# target 1 of 3 laptop seeds learned the wave, with two steps the rewards that follow an action are
+# credited to it (docs/paper-parameters.md, docs/results.md).
+N_STEP = {"paper": 2, "laptop": 2, "tiny": 1}
+# Reward scale (pnd.learn.config.DQNConfig.reward_scale): the tubes' agent rewards are ~0.05 per
+# action and their Q-values ~0.1, so the Q-value gaps between actions (~0.01) are no larger than
+# Adam's jitter at lr 1e-3; x10 makes them ten times larger than it.
+REWARD_SCALE = {"paper": 10.0, "laptop": 10.0, "tiny": 1.0}
+# Gradient steps per transition: a paper episode gives 20 transitions in minutes of simulation,
+# so the learner can afford more updates on them.
+UPDATES_PER_STEP = {"paper": 4}
+# Collection processes: two cores, two paper episodes at once (the learner lags one episode).
+WORKERS = {"paper": 2}
+CHECKPOINT_EVERY = {"paper": 2}
+# Scene overrides a training applies unless --set names them: the paper preset's fluid (c0 = 1 m/s)
+# is pressed past the 0.1 guard by exploring contractions without any effect on D
+# (results/compressibility), so its training guard catches only broken runs.
+TRAIN_SETS = {"paper": {"density_tolerance": 0.25}}
+# The paper's Table 1 (``train --config paper``): epsilon 1.0 -> 0.1 over 30,000 episodes, the
+# one-step target on the plain rewards, no augmentation, one process.
+TABLE1 = dict(episodes=30000, epsilon_episodes=30000, epsilon_end=0.1, symmetry=False, n_step=1,
+              reward_scale=1.0, updates_per_step=1, workers=1)
+CONFIGS = ("pnd", "paper")
 
 def _value(text):
     try:
@@ -92,7 +110,7 @@ def check_train_args(a) -> None:
                     ("--epsilon-episodes", a.epsilon_episodes), ("--batch-size", a.batch_size),
                     ("--replay-capacity", a.replay_capacity), ("--target-update", a.target_update),
                     ("--train-every", a.train_every), ("--updates-per-step", a.updates_per_step),
-                    ("--workers", getattr(a, "workers", 1))):
+                    ("--workers", getattr(a, "workers", None))):
         _check_number(flag, v, low=1, integer=True)
     _check_number("--seed", a.seed, low=0, integer=True)
     _check_number("--learning-starts", a.learning_starts, low=0, integer=True)
@@ -126,17 +144,23 @@ def parser(prog: str = "peristalsis") -> argparse.ArgumentParser:
     t.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt (same configuration)")
     t.add_argument("--force", action="store_true",
                    help="write into a non-empty --out that holds no pnd run (its files of the same names are overwritten)")
-    t.add_argument("--checkpoint-every", type=int, default=50, help="episodes between checkpoints")
+    t.add_argument("--config", choices=CONFIGS, default="pnd",
+                   help="training defaults: pnd, the per-preset tables of this module (the paper preset's: "
+                        "results/paper); paper, the paper's Table 1 (30,000 episodes, epsilon 1.0 -> 0.1 over them, "
+                        "one-step targets, no augmentation, one process); options given explicitly win over both")
+    t.add_argument("--checkpoint-every", type=int, default=None,
+                   help=f"episodes between checkpoints (default %(default)s: per preset, {CHECKPOINT_EVERY}, else 50)")
     t.add_argument("--set", action="append", metavar="NAME=VALUE", default=[],
                    help=f"override a preset parameter (repeatable); names: {', '.join(override_names())}")
     t.add_argument("--action-space", choices=("single", "multi"), default=None,
                    help="single: one section per action (10 outputs, Table 1); multi: any set (2^10 outputs) "
                         "(default %(default)s: the preset's)")
     t.add_argument("--epsilon-episodes", type=int, default=None,
-                   help=f"episodes of the linear epsilon decay 1.0 -> 0.1 (default %(default)s: per preset, "
-                        f"{EPSILON_EPISODES}; paper 30000)")
+                   help=f"episodes of the linear epsilon decay (default %(default)s: per preset, "
+                        f"{EPSILON_EPISODES}; --config paper 30000)")
     t.add_argument("--epsilon-start", type=float, default=d.epsilon_start, help="initial exploration probability")
-    t.add_argument("--epsilon-end", type=float, default=d.epsilon_end, help="final exploration probability")
+    t.add_argument("--epsilon-end", type=float, default=None,
+                   help=f"final exploration probability (default %(default)s: per preset, {EPSILON_END})")
     t.add_argument("--gamma", type=float, default=d.gamma, help="discount factor (Table 1)")
     t.add_argument("--lr", type=float, default=d.lr, help="Adam learning rate (Keras default)")
     t.add_argument("--loss", choices=("mse", "huber"), default=d.loss, help="loss (Table 1: mse)")
@@ -157,9 +181,12 @@ def parser(prog: str = "peristalsis") -> argparse.ArgumentParser:
                         f"(default %(default)s: per preset, {N_STEP})")
     t.add_argument("--reward-scale", type=float, default=None,
                    help=f"factor on every reward the agent stores (default %(default)s: per preset, {REWARD_SCALE})")
-    t.add_argument("--updates-per-step", type=int, default=1, help="gradient steps per observed transition")
-    t.add_argument("--workers", type=int, default=1,
-                   help="processes collecting episodes, each with its own scene (one thread each); 1: in this "
+    t.add_argument("--updates-per-step", type=int, default=None,
+                   help=f"gradient steps per observed transition (default %(default)s: per preset, {UPDATES_PER_STEP}, "
+                        f"else 1)")
+    t.add_argument("--workers", type=int, default=None,
+                   help=f"(default %(default)s: per preset, {WORKERS}, else 1) "
+                        "processes collecting episodes, each with its own scene (one thread each); 1: in this "
                         "process, the agent learning after every action. N > 1: episode k runs with the weights "
                         "the learner had after episode k-N and explores with a stream seeded by (seed, k); the "
                         "learner learns the episodes in index order while N-1 others run, so the run is "
@@ -230,30 +257,42 @@ def train_setup(a):
 
     d = DQNConfig()
 
-    def pick(given, table, fallback):  # an explicit value, even 0 (refused by the config), wins
-        return table.get(a.preset, fallback) if given is None else given
+    paper = getattr(a, "config", "pnd") == "paper"
+
+    def pick(given, name, table, fallback):  # an explicit value, even 0 (refused by the config), wins
+        if given is not None:
+            return given
+        if paper and name in TABLE1:
+            return TABLE1[name]
+        return table.get(a.preset, fallback)
 
     check_train_args(a)
-    ov = _overrides(a.set)
+    ov = dict(TRAIN_SETS.get(a.preset, {}))
+    ov.update(_overrides(a.set))
     if a.action_space:
         ov["action_space"] = a.action_space
     preset = get_preset(a.preset, **dict(ov))  # GraphError on a bad override, before any build
-    if getattr(a, "workers", 1) > 1 and preset.reset == "continue":  # before the run directory is touched
-        raise ValueError(f"--workers {a.workers}: preset {a.preset!r} has reset=continue (an episode starts where the "
+    workers = pick(getattr(a, "workers", None), "workers", WORKERS, 1)
+    if workers > 1 and preset.reset == "continue":  # before the run directory is touched
+        raise ValueError(f"--workers {workers}: preset {a.preset!r} has reset=continue (an episode starts where the "
                          f"last ended), so episodes cannot be collected ahead in parallel; use --workers 1 or "
                          f"--set reset=rest")
-    cfg = DQNConfig(gamma=a.gamma, lr=a.lr, loss=a.loss, epsilon_start=a.epsilon_start, epsilon_end=a.epsilon_end,
-                    epsilon_episodes=pick(a.epsilon_episodes, EPSILON_EPISODES, 30000),
-                    replay=not a.no_replay, replay_capacity=pick(a.replay_capacity, REPLAY, d.replay_capacity),
+    cfg = DQNConfig(gamma=a.gamma, lr=a.lr, loss=a.loss, epsilon_start=a.epsilon_start,
+                    epsilon_end=pick(a.epsilon_end, "epsilon_end", EPSILON_END, d.epsilon_end),
+                    epsilon_episodes=pick(a.epsilon_episodes, "epsilon_episodes", EPSILON_EPISODES, 30000),
+                    replay=not a.no_replay,
+                    replay_capacity=pick(a.replay_capacity, "replay_capacity", REPLAY, d.replay_capacity),
                     batch_size=a.batch_size,
                     target_network=not a.no_target, target_update=a.target_update,
                     learning_starts=a.learning_starts, train_every=a.train_every,
-                    n_step=pick(a.n_step, N_STEP, 1), reward_scale=pick(a.reward_scale, REWARD_SCALE, 1.0),
+                    n_step=pick(a.n_step, "n_step", N_STEP, 1),
+                    reward_scale=pick(a.reward_scale, "reward_scale", REWARD_SCALE, 1.0),
                     seed=a.seed)
-    opt = TrainOptions(preset=a.preset, overrides=ov, episodes=pick(a.episodes, EPISODES, 300), seed=a.seed,
-                       checkpoint_every=a.checkpoint_every, out=a.out or f"runs/{a.preset}", progress=not a.no_progress,
-                       updates_per_step=a.updates_per_step, workers=getattr(a, "workers", 1),
-                       symmetry=SYMMETRY.get(a.preset, False) if a.symmetry is None else a.symmetry)
+    opt = TrainOptions(preset=a.preset, overrides=ov, episodes=pick(a.episodes, "episodes", EPISODES, 300), seed=a.seed,
+                       checkpoint_every=pick(a.checkpoint_every, "checkpoint_every", CHECKPOINT_EVERY, 50),
+                       out=a.out or f"runs/{a.preset}", progress=not a.no_progress,
+                       updates_per_step=pick(a.updates_per_step, "updates_per_step", UPDATES_PER_STEP, 1),
+                       workers=workers, symmetry=pick(a.symmetry, "symmetry", SYMMETRY, False))
     return opt, cfg
 
 
