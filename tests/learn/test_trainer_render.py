@@ -41,6 +41,12 @@ def test_stage_choice(run):
     out, _ = run
     picks = stage_snapshots(out)
     assert {k: v[0] for k, v in picks.items()} == {"untrained": 0, "partly": 2, "trained": 4}
+    # a run that masters the task early: its "effective but not optimal" stage is picked by episode
+    picks = stage_snapshots(out, partly=1)
+    assert picks["partly"] == (1, list_snapshots(out)[1])
+    assert picks["trained"][0] == 4
+    with pytest.raises(TrainingError, match="no snapshot after 7 episodes; it has 0, 1, 2, 3, 4"):
+        stage_snapshots(out, partly=7)
     with pytest.raises(TrainingError, match="unknown stage"):
         stage_snapshots(out, ("halfway",))
     with pytest.raises(TrainingError, match="no network snapshots"):

@@ -69,6 +69,8 @@ def test_evaluate_and_render_numbers(tmp_path, capsys):
     assert "--holds" in _one_error_line(capsys)
     assert main(["render", str(tmp_path), "--size", "0x0", "--no-progress"]) == 2
     assert "--size" in _one_error_line(capsys)
+    assert main(["render", str(tmp_path), "--partly", "-1", "--no-progress"]) == 2
+    assert "--partly" in _one_error_line(capsys)
 
 
 def test_a_fingerprint_naming_a_huge_network_is_refused_before_allocating(tmp_path, capsys):

@@ -209,6 +209,9 @@ def parser(prog: str = "peristalsis") -> argparse.ArgumentParser:
                                    "from the network snapshots the training saved.")
     r.add_argument("run", help="run directory holding checkpoint.pt and snapshots/")
     r.add_argument("--stages", default="untrained,partly,trained", help="comma-separated stages to render")
+    r.add_argument("--partly", type=int, default=None, metavar="EPISODE",
+                   help="the partly trained stage is the snapshot after EPISODE episodes (default: the one nearest "
+                        "to half of the run)")
     r.add_argument("--actions", type=int, default=None, help="actions per video (default %(default)s: the preset's episode)")
     r.add_argument("--frames-per-action", type=int, default=5, help="frames rendered per neuron interval dT")
     r.add_argument("--size", default="960x544", help="frame size WIDTHxHEIGHT in pixels")
@@ -354,8 +357,10 @@ def _render(a):
         raise ValueError(f"--actions must be >= 1, got {a.actions}")
     if a.frames_per_action < 1:
         raise ValueError(f"--frames-per-action must be >= 1, got {a.frames_per_action}")
+    if a.partly is not None and a.partly < 0:
+        raise ValueError(f"--partly must be an episode count >= 0, got {a.partly}")
     res = render_run(a.run, stages=stages, actions=a.actions, frames_per_action=a.frames_per_action, size=(w, h),
-                     format=a.format, progress=not a.no_progress)
+                     format=a.format, progress=not a.no_progress, partly=a.partly)
     for k, v in res.items():
         print(f"{k:9s} (episode {v['episode']}): {v['path']}")
     return 0

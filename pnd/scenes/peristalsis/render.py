@@ -5,7 +5,8 @@ loads the network snapshot of each stage into the graph and records one
 greedy episode from the rest state as a movie:
 
 * ``untrained``: the weights before the first episode (snapshot 0);
-* ``partly``: the snapshot nearest to half of the episodes trained;
+* ``partly``: the snapshot nearest to half of the episodes trained, or the one of episode ``partly``
+  when given (a run that masters the task early shows "effective but not optimal" before half way);
 * ``trained``: the last snapshot (the weights of the final checkpoint).
 
 The particles are coloured by their speed (m/s), on one colour range
@@ -26,8 +27,11 @@ import numpy as np
 STAGES = ("untrained", "partly", "trained")
 
 
-def stage_snapshots(out: str, stages=STAGES) -> dict[str, tuple[int, str]]:
-    """``{stage: (episode, path)}`` chosen from the run's snapshots (see the module docstring)."""
+def stage_snapshots(out: str, stages=STAGES, partly: int | None = None) -> dict[str, tuple[int, str]]:
+    """``{stage: (episode, path)}`` chosen from the run's snapshots (see the module docstring).
+
+    ``partly``: the episode (count of episodes trained) whose snapshot is the ``partly`` stage; it must be one the
+    run saved (``None``: the one nearest to half of the episodes)."""
     from pnd.learn.trainer import TrainingError, list_snapshots
 
     snaps = list_snapshots(out)
@@ -41,6 +45,11 @@ def stage_snapshots(out: str, stages=STAGES) -> dict[str, tuple[int, str]]:
             e = int(eps.min())
         elif s == "trained":
             e = int(eps.max())
+        elif s == "partly" and partly is not None:
+            if int(partly) not in snaps:
+                raise TrainingError(f"{os.fspath(out)!r} holds no snapshot after {partly} episodes; it has "
+                                    f"{', '.join(str(int(v)) for v in eps)}")
+            e = int(partly)
         elif s == "partly":
             e = int(eps[np.argmin(np.abs(eps - eps.max() / 2))])
         else:
@@ -143,12 +152,13 @@ def record_episode(scene, policy, path, actions=None, frames_per_action: int = 5
 
 
 def render_run(out: str, stages=STAGES, actions=None, frames_per_action: int = 5, size=(960, 544), format=None,
-               progress: bool = True) -> dict[str, dict]:
-    """Write ``out/videos/<stage>.<mp4|gif>`` for every stage; returns ``{stage: {episode, path}}``."""
+               progress: bool = True, partly: int | None = None) -> dict[str, dict]:
+    """Write ``out/videos/<stage>.<mp4|gif>`` for every stage; returns ``{stage: {episode, path}}``.
+    ``partly``: the episode of the partly trained stage (:func:`stage_snapshots`)."""
     from pnd.scenes.peristalsis.evaluation import scene_from_checkpoint
     from pnd.learn.trainer import load_snapshot
 
-    picks = stage_snapshots(out, stages)
+    picks = stage_snapshots(out, stages, partly)
     scene, _ = scene_from_checkpoint(out)
     ext = "" if format is None else f".{format}"
     res = {}
