@@ -326,11 +326,32 @@ class _Cache(caching.FunctionCache):
         if not self._enabled or not _TREE.fresh():
             return None
         data = self._cache_file.load(key)
-        return None if data is None else self._impl.rebuild(target_context, data)
+        if data is None:
+            return None
+        _threading_layer()
+        return self._impl.rebuild(target_context, data)
 
     def _save_overload(self, sig, data):
         if self._enabled and _TREE.fresh():
             super()._save_overload(sig, data)
+
+
+@functools.cache
+def _threading_layer() -> None:
+    """Load numba's threading layer before the first kernel comes from disk.
+
+    A threaded kernel, and pnd's serial wrappers (they set the thread count by the layer's C symbol,
+    :mod:`pnd.solver.threads`), call into the layer's library, which numba loads when it compiles such
+    a kernel or first sets or reads a thread count.  A process whose kernels all came from the cache had
+    done neither, and the first call of such a kernel jumped into a library that was not there: a
+    segmentation fault (2026-12-21, the SPH box built in a fresh process on a warm cache).
+    """
+    try:
+        from numba.np.ufunc.parallel import _launch_threads
+    except ImportError:  # pragma: no cover - a numba without it: the public call loads it too
+        numba.get_num_threads()
+        return
+    _launch_threads()
 
 
 def _unique_symbols() -> None:

@@ -215,3 +215,47 @@ def test_a_process_whose_pnd_sources_change_under_it_stops_caching(tmp_path, mon
     assert jit.fingerprint(k) is None
     assert k(np.array([1.0])) == 11.5  # still compiles and runs, only nothing is kept
     assert not list(tmp_path.rglob("*.nbc"))
+
+
+LAYER = """
+import json, sys
+import numpy as np
+import pnd
+from pnd import jit
+
+g = pnd.Graph(3, pnd.Box(np.zeros(3), np.ones(3)))
+m = g.add_nodes("m", pnd.Dual, x=np.random.default_rng(0).random((50, 3)) * 0.5 + 0.25, m=1e-3)
+g.connect(m, "tether", m, pnd.Tether(k=1e-3))
+if sys.argv[1] == "threaded":  # the threaded loops first, then their one-thread wrappers
+    import numba
+
+    sim = pnd.Simulation(g, dt=1e-3, parallel=True)
+    numba.set_num_threads(2)
+    sim.threads = 2
+    sim.run(3)
+    numba.set_num_threads(1)
+    sim.threads = 1
+    sim.run(3)
+else:  # nothing here touches numba's threads before the first tick
+    sim = pnd.Simulation(g, dt=1e-3, parallel=False)
+    sim.run(3)
+print(json.dumps({"x": float(m["x"].sum()), **jit.cache_stats()}))
+"""
+
+
+def test_a_process_running_only_cached_kernels_first_loads_the_threading_layer(tmp_path):
+    """A process whose every kernel came from disk, built by a process that compiled the threaded loops
+    first, ran a serial wrapper (it sets numba's thread count by the layer's C symbol) before numba had
+    loaded its threading layer, and died of a segmentation fault.  pnd.jit loads the layer before the
+    first kernel from disk."""
+    env = dict(os.environ, PND_CACHE_DIR=str(tmp_path / "kernels"), PND_QUIET="1", NUMBA_NUM_THREADS="2")
+
+    def run(mode):
+        r = subprocess.run([sys.executable, "-c", LAYER, mode], env=env, capture_output=True, text=True, timeout=600)
+        assert r.returncode == 0, (r.returncode, r.stderr[-2000:])
+        return json.loads(r.stdout.strip().splitlines()[-1])
+
+    run("threaded")
+    serial = run("serial")
+    assert serial["misses"] == 0 and serial["hits"] > 0  # every kernel from disk: the case that crashed
+    assert serial["x"] == run("serial")["x"]
