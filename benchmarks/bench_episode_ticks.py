@@ -15,7 +15,9 @@ With ``--side-by-side N`` it starts N such processes at once; the table gives, p
 over the processes of the milliseconds per tick of every action, and the ratio of the contracting
 ticks to the resting ones.  Its questions: does a second worker slow the first (memory bandwidth,
 a shared cache), and how much dearer is an episode's tick than the rest-state tick that
-``examples/peristalsis.py info`` and ``benchmarks/bench_coupling.py`` time.  ``--skin`` sets the
+``examples/peristalsis.py info`` and ``benchmarks/bench_coupling.py`` time.  ``--no-tighten`` lets the pair
+loops walk every entry of the lists' builds instead of those within the cutoff
+(``Simulation(tighten=False)``: the lever's before).  ``--skin`` sets the
 neighbour-list skin (fraction of each cutoff, :class:`pnd.Simulation`'s ``skin``, default 0.2).
 Writes ``benchmarks/out/episode_ticks[_<label>].json``.  One core per process: run it on an
 otherwise idle machine (the header prints the load average), and compare ratios within one run.
@@ -33,19 +35,21 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def child(preset: str, actions: int, seed: int, sets: dict, skin: float | None) -> dict:
+def child(preset: str, actions: int, seed: int, sets: dict, skin: float | None, tighten: bool = True) -> dict:
     """One process's measurement (see the module docstring): ms per tick of every action, contracting and at rest."""
     import numpy as np
 
     import pnd.solver.simulation as S
 
-    if skin is not None:  # the presets build their Simulation with the default skin
-        init = S.Simulation.__init__
+    init = S.Simulation.__init__
 
-        def with_skin(self, *a, **k):
+    def with_options(self, *a, **k):
+        if skin is not None:  # the presets build their Simulation with the default skin
             k.setdefault("skin", skin)
-            init(self, *a, **k)
-        S.Simulation.__init__ = with_skin
+        if not tighten:  # the presets ask for tightened lists
+            k["tighten"] = False
+        init(self, *a, **k)
+    S.Simulation.__init__ = with_options
     from pnd.scenes.peristalsis import build
     from pnd.scenes.peristalsis.training import run_episode
 
@@ -96,18 +100,22 @@ def main(argv=None) -> int:
     ap.add_argument("--side-by-side", default="1,2", help="comma-separated numbers of processes run at once")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a preset field (float), e.g. c0=2")
     ap.add_argument("--skin", type=float, default=None, help="neighbour-list skin, fraction of each cutoff (default 0.2)")
+    ap.add_argument("--no-tighten", action="store_true",
+                    help="pair loops over every list entry within cutoff + skin (pnd.solver.neighbours.TIGHTEN off)")
     ap.add_argument("--label", default="", help="suffix of the output file")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
     sets = {k: float(v) for k, v in (s.split("=", 1) for s in a.set)}
     if a.child:
-        print(json.dumps(child(a.preset, a.actions, a.seed, sets, a.skin)), flush=True)
+        print(json.dumps(child(a.preset, a.actions, a.seed, sets, a.skin, not a.no_tighten)), flush=True)
         return 0
     child_argv = [f"--preset={a.preset}", f"--actions={a.actions}", f"--seed={a.seed}"]
     child_argv += [f"--set={s}" for s in a.set] + ([f"--skin={a.skin}"] if a.skin is not None else [])
+    child_argv += ["--no-tighten"] if a.no_tighten else []
     load = os.getloadavg()
     print(f"bench_episode_ticks: {a.preset}, {a.actions} random actions (seed {a.seed}), sets {sets or '-'}, "
-          f"skin {a.skin if a.skin is not None else 0.2}; {os.cpu_count()} CPUs, load {load[0]:.2f} at start")
+          f"skin {a.skin if a.skin is not None else 0.2}, tightened lists {'off' if a.no_tighten else 'on'}; "
+          f"{os.cpu_count()} CPUs, load {load[0]:.2f} at start")
     print(f"{'procs':>5s}  {'ms/tick per action (contracting)':<40s} {'median':>7s} {'rest':>6s} {'ratio':>6s}")
     rows = []
     for n in [int(x) for x in a.side_by_side.split(",")]:
@@ -126,6 +134,7 @@ def main(argv=None) -> int:
     os.makedirs(os.path.dirname(out), exist_ok=True)
     with open(out, "w") as f:
         json.dump({"preset": a.preset, "actions": a.actions, "seed": a.seed, "sets": sets, "skin": a.skin,
+                   "tighten": not a.no_tighten,
                    "load_at_start": load[0], "date": time.strftime("%Y-%m-%d"), "rows": rows}, f, indent=1)
     print(f"wrote {os.path.relpath(out, ROOT)}")
     return 0

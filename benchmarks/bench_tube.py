@@ -17,9 +17,14 @@ import time
 #: summation tube would not be the same physics (measured on the laptop tube: LAMMPS' densities
 #: equal the quartic sum to 1e-6 and lie 1-2 % below pnd's Lucy sum).
 LAMMPS_SUBSET = {"wall_viscosity": False, "surface_friction": False, "contraction": "axis", "r_min": 0.0,
-                 "damping": 0.0, "bend": 0.0, "density": "continuity"}
+                 "damping": 0.0, "bend": 0.0, "bend_around": 0.0, "density": "continuity", "coupling": "pairs"}
 #: (the surface friction and the hoop tension, which the paper preset has since 2026-12-17, have no LAMMPS style
-#: either: the subset keeps the axial drive LAMMPS' fix addforce gives, and no wall friction, as before)
+#: either: the subset keeps the axial drive LAMMPS' fix addforce gives, and no wall friction, as before).
+#: ``coupling="pairs"``: the deck's ``pair soft`` is Eq. 4 between particles, pnd's pair coupling; the paper
+#: preset's surface coupling (Eq. 4 on the distance to the membrane's triangles) has no LAMMPS style, and until
+#: 2026-12-21 the paper subset ran it in pnd against ``pair soft`` in LAMMPS: not the same work.
+#: ``bend_around=0``: the deck has no around-ring bending bonds (the paper preset's since 2026-12-17), so pnd's
+#: subset has none either (until 2026-12-21 it kept them).
 
 
 def _build(preset, lmp):

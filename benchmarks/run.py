@@ -56,7 +56,9 @@ def time_sim(scene, sim, threads, ticks, n_particles=None, extra=None):
     neigh = 0.0
     if sim.nlists:
         # list entries per particle, a half list's pairs counted at both ends (as a full list holds them)
-        tot = sum(nl.indices.size * (2 if nl.half else 1) for nl in sim.nlists.values() if nl.indices is not None)
+        # (the build: every pair within cutoff + skin, not the entries a tick's loops walk, see neighbours.TIGHTEN)
+        tot = sum(nl.verlet_indices.size * (2 if nl.half else 1) for nl in sim.nlists.values()
+                  if nl.verlet_indices is not None)
         neigh = tot / max(1, n)
     split = profile(sim, max(5, ticks // 2))
     row = {

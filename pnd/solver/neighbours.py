@@ -653,6 +653,180 @@ def build_csr(x_dst, x_src, lo, length, periodic, rcut, same, parallel=False, ca
     return offsets, indices
 
 
+TIGHTEN = False
+"""Whether a :class:`NeighbourList` hands its pair loops, every tick, only the entries within its cutoff
+(:meth:`NeighbourList.tighten`) instead of every entry within cutoff + skin (the default of
+``Simulation(tighten=...)``, which sets it per scene).
+
+Why: a pair loop tests each entry's distance against the cutoff, and in a fluid that has moved off its
+lattice which entries pass is a coin toss, so the branch mispredicts on a large share of them (a skin of
+0.2 puts 42 % of a 3D list beyond the cutoff).  On the paper tube after 2 s of contraction the summation
+density pass took 3.4-3.9 ms per tick over the list with skin against 1.4 ms over a list without it, the
+same pairs.  A tightening pass writes every entry and keeps it on a hit (no branch, as the build), once per
+tick for all the list's users.  The loops then visit the same pairs in the same order: one thread gives the
+same numbers bit for bit; threaded Newton passes split their blocks by list entries, so two threads
+may add in another order.  Off by default: where the particles sit still (the SPH box on its jittered
+lattice) the loops lose little to the entries beyond the cutoff (2.5 ns each) and the extra pass costs
+more (2.2 against 2.8 ms per tick of the 15k box, one thread); the flagship tube turns it on
+(``benchmarks/bench_episode_ticks.py``: its contracting ticks 1.34x faster, at rest 1.12-1.18x)."""
+
+#: relative widening of the squared cutoff of :meth:`NeighbourList.tighten`: a pair a loop accepts
+#: (``r^2 < rc^2``, its own rounding of ``r^2``) is never dropped; the loops still test their own cutoff
+_TIGHT_SLACK = 1e-9
+
+
+@functools.cache
+def _tighten_kernels(dim: int, parallel_img: bool = False):
+    """``(images, serial, rows, copy)``: the tightening passes of :meth:`NeighbourList.tighten` for ``dim``.
+
+    ``images`` keeps the entries of the rows not marked plain (those that need the minimum image) in place
+    in ``buf`` at their build offsets and their counts in ``cnt``; ``serial`` then writes the kept entries
+    of every row into ``ind`` from its start (``off`` the new offsets), copying those rows; ``rows`` does
+    the plain rows in place in ``buf`` (threaded over rows), and ``copy`` moves everything into the new CSR
+    (threaded).  An entry is written, then kept on a hit (``w += hit``): no branch on the outcome.
+    """
+    # each axis written out, r^2 in one expression, and the rows that need the minimum image (a few in a
+    # hundred) in a pass of their own: on the paper tube's fluid list (325k entries) a tuple from the loops'
+    # separation indexed in a loop took 1.46 ms, r^2 summed axis by axis 1.11, both row kinds in one loop
+    # 1.02 (LLVM then compiles the plain loop worse), this 0.81.  The image is folded without a branch
+    # (``Lp`` is the length on a periodic axis, 0 on the others; for a pair within the cutoff the same
+    # arithmetic as :func:`pnd.periodic.min_image`): the branch of ``min_image`` goes either way in a row
+    # across a periodic face, and cost the SPH box's 19 % of such rows 7 ns an entry
+    def make_run(img):
+        if dim == 3:
+            @njit(inline="always", cache=False)
+            def run(i, v_off, v_ind, xs, Lp, inv, rc2, out, w, p0, p1, p2):
+                for e in range(v_off[i], v_off[i + 1]):
+                    j = v_ind[e]
+                    d0 = p0 - xs[j, 0]
+                    d1 = p1 - xs[j, 1]
+                    d2 = p2 - xs[j, 2]
+                    if img:
+                        d0 -= Lp[0] * np.floor(d0 * inv[0] + 0.5)
+                        d1 -= Lp[1] * np.floor(d1 * inv[1] + 0.5)
+                        d2 -= Lp[2] * np.floor(d2 * inv[2] + 0.5)
+                    out[w] = j
+                    w += np.int64(d0 * d0 + d1 * d1 + d2 * d2 < rc2)
+                return w
+        elif dim == 2:
+            @njit(inline="always", cache=False)
+            def run(i, v_off, v_ind, xs, Lp, inv, rc2, out, w, p0, p1, p2):
+                for e in range(v_off[i], v_off[i + 1]):
+                    j = v_ind[e]
+                    d0 = p0 - xs[j, 0]
+                    d1 = p1 - xs[j, 1]
+                    if img:
+                        d0 -= Lp[0] * np.floor(d0 * inv[0] + 0.5)
+                        d1 -= Lp[1] * np.floor(d1 * inv[1] + 0.5)
+                    out[w] = j
+                    w += np.int64(d0 * d0 + d1 * d1 < rc2)
+                return w
+        else:
+            @njit(inline="always", cache=False)
+            def run(i, v_off, v_ind, xs, Lp, inv, rc2, out, w, p0, p1, p2):
+                for e in range(v_off[i], v_off[i + 1]):
+                    j = v_ind[e]
+                    d0 = p0 - xs[j, 0]
+                    if img:
+                        d0 -= Lp[0] * np.floor(d0 * inv[0] + 0.5)
+                    out[w] = j
+                    w += np.int64(d0 * d0 < rc2)
+                return w
+        return run
+
+    run_plain, run_img = make_run(False), make_run(True)
+
+    @njit(inline="always", cache=False)
+    def at(xd, i):
+        return xd[i, 0], (xd[i, 1] if dim > 1 else 0.0), (xd[i, 2] if dim > 2 else 0.0)
+
+    @njit(parallel=parallel_img, cache=False)
+    def images(v_off, v_ind, img_rows, xd, xs, Lp, inv, rc2, buf, cnt):
+        for r in numba.prange(img_rows.shape[0]):
+            i = img_rows[r]
+            p0, p1, p2 = at(xd, i)
+            cnt[i] = run_img(i, v_off, v_ind, xs, Lp, inv, rc2, buf, v_off[i], p0, p1, p2) - v_off[i]
+
+    @njit(cache=False)
+    def serial(v_off, v_ind, plain, xd, xs, rc2, off, ind, buf, cnt):
+        n = v_off.shape[0] - 1
+        w = 0
+        off[0] = 0
+        for i in range(n):
+            if plain[i]:
+                p0, p1, p2 = at(xd, i)
+                w = run_plain(i, v_off, v_ind, xs, xs[:0, 0], xs[:0, 0], rc2, ind, w, p0, p1, p2)
+            else:  # found by ``images``
+                s = v_off[i]
+                for k in range(cnt[i]):
+                    ind[w + k] = buf[s + k]
+                w += cnt[i]
+            off[i + 1] = w
+
+    @njit(parallel=True, cache=False)
+    def rows(v_off, v_ind, plain, xd, xs, rc2, buf, cnt):
+        n = v_off.shape[0] - 1
+        for i in numba.prange(n):
+            if plain[i]:
+                p0, p1, p2 = at(xd, i)
+                cnt[i] = run_plain(i, v_off, v_ind, xs, xs[:0, 0], xs[:0, 0], rc2, buf, v_off[i], p0, p1, p2) - v_off[i]
+
+    @njit(parallel=True, cache=False)
+    def copy(v_off, buf, off, ind):
+        n = v_off.shape[0] - 1
+        for i in numba.prange(n):
+            s = v_off[i]
+            t = off[i]
+            for k in range(off[i + 1] - t):
+                ind[t + k] = buf[s + k]
+
+    return images, serial, rows, copy
+
+
+def _init_tight(nl):
+    nl.tight = bool(TIGHTEN)
+    nl.verlet_offsets = nl.verlet_indices = nl.verlet_plain = None
+    nl._tight_off = nl._tight_ind = nl._tight_buf = nl._tight_cnt = None
+    nl._img_rows = nl._img_of = None
+
+
+def _tighten(nl, x_dst, x_src, length, periodic):
+    """``(offsets, indices)``: the entries of ``nl``'s build within its cutoff at these positions (m)."""
+    v_off, v_ind, plain = nl.verlet_offsets, nl.verlet_indices, nl.verlet_plain
+    n = v_off.shape[0] - 1
+    m = v_ind.shape[0]
+    if nl._tight_off is None or nl._tight_off.shape[0] != n + 1 or nl._tight_ind.shape[0] < m:
+        nl._tight_off = np.empty(n + 1, dtype=np.int64)
+        nl._tight_ind = np.empty(m, dtype=np.int64)
+        nl._tight_cnt = np.zeros(n, dtype=np.int64)
+    if nl._tight_buf is None or nl._tight_buf.shape[0] < m:
+        nl._tight_buf = np.empty(m, dtype=np.int64)
+    if nl._img_of is not plain:  # the rows that need the minimum image, once per build
+        nl._img_rows = np.flatnonzero(plain == 0).astype(np.int64)
+        nl._img_of = plain
+    off, ind, buf, cnt = nl._tight_off, nl._tight_ind, nl._tight_buf, nl._tight_cnt
+    if m == 0:
+        off[:] = 0
+        return off, ind[:0]
+    length = np.asarray(length, dtype=np.float64).reshape(-1)
+    periodic = np.asarray(periodic, dtype=np.uint8).reshape(-1)
+    rc2 = nl.rcut * nl.rcut * (1.0 + _TIGHT_SLACK)
+    threaded = nl.parallel and numba.get_num_threads() > 1
+    images, serial, rows, copy = _tighten_kernels(length.size, threaded)
+    if nl._img_rows.size:
+        Lp = np.where(periodic != 0, length, 0.0)
+        inv = 1.0 / np.where(length > 0, length, 1.0)
+        images(v_off, v_ind, nl._img_rows, x_dst, x_src, Lp, inv, rc2, buf, cnt)
+    if threaded:
+        rows(v_off, v_ind, plain, x_dst, x_src, rc2, buf, cnt)
+        off[0] = 0
+        np.cumsum(cnt, out=off[1:])
+        copy(v_off, buf, off, ind)
+    else:
+        serial(v_off, v_ind, plain, x_dst, x_src, rc2, off, ind, buf, cnt)
+    return off, ind[:off[n]]
+
+
 class NeighbourList:
     """A reusable Verlet list with skin.
 
@@ -662,6 +836,11 @@ class NeighbourList:
     last build, or when the set sizes or the box changed.  Between builds it
     therefore still holds every pair closer than ``rcut``; pair loops must test
     the actual distance against ``rcut``.
+
+    ``offsets`` and ``indices`` are what the pair loops walk: with :data:`TIGHTEN` (``tight``), the
+    entries within ``rcut`` at the positions of the last :meth:`tighten` (the scheduler's neighbour step
+    calls it every tick, after any rebuild), else the whole build; ``verlet_offsets`` and
+    ``verlet_indices`` hold the build, every pair within ``rcut + margin``.
 
     ``plain`` (uint8 per row, :func:`plain_rows`) marks the rows whose stored
     coordinate differences are minimum images until the next build, so the
@@ -679,8 +858,8 @@ class NeighbourList:
     built with radius ``rcut + margin``, ``margin = skin * rcut`` (m).
 
     Attributes: ``rcut`` (m), ``skin`` (fraction), ``margin`` (m), ``same``, ``half``, ``parallel``,
-    ``offsets``, ``indices`` (CSR as from :func:`build_csr`, ``None`` before
-    the first build), ``plain`` and ``n_builds``.
+    ``offsets``, ``indices`` (CSR as from :func:`build_csr`, tightened, ``None`` before
+    the first build), ``verlet_offsets``, ``verlet_indices``, ``plain``, ``tight`` and ``n_builds``.
     """
 
     def __init__(self, rcut, skin, same, parallel=False, half=False):
@@ -702,6 +881,7 @@ class NeighbourList:
         self.indices = None
         self.plain = None
         self.n_builds = 0
+        _init_tight(self)
         self._cap = None
         self._x_dst0 = None
         self._x_src0 = None
@@ -769,14 +949,25 @@ class NeighbourList:
         self._length0 = length.copy()
         self._periodic0 = np.asarray(periodic, dtype=np.uint8).reshape(-1).copy()
         self.n_builds += 1
+        self.verlet_offsets, self.verlet_indices, self.verlet_plain = self.offsets, self.indices, self.plain
+        self.tighten(self._x_dst0, self._x_src0, length, self._periodic0)
         return True
 
     def mean_neighbours(self) -> float:
         """Average number of neighbours per destination within ``rcut + skin`` (a half list's pairs count
         at both ends, so the figure does not depend on how the list is stored)."""
-        if self.offsets is None or self.offsets.size <= 1:
+        off, ind = (self.verlet_offsets, self.verlet_indices) if self.verlet_offsets is not None else (self.offsets, self.indices)
+        if off is None or off.size <= 1:
             return 0.0
-        return (2.0 if self.half else 1.0) * float(self.indices.size) / float(self.offsets.size - 1)
+        return (2.0 if self.half else 1.0) * float(ind.size) / float(off.size - 1)
+
+    def tighten(self, x_dst, x_src, length, periodic) -> None:
+        """Point ``offsets`` and ``indices`` at the build's entries within ``rcut`` (m) at these positions (m)
+        (:data:`TIGHTEN`); the pair loops then walk only those.  Call it whenever the positions change and
+        before any pair loop runs on them: every tick (the scheduler's neighbour step), after a rebuild
+        (:meth:`update` does).  Without ``tight``, or before the first build, it does nothing."""
+        if self.tight and self.verlet_offsets is not None:
+            self.offsets, self.indices = _tighten(self, x_dst, x_src, length, periodic)
 
     def full(self):
         """``(offsets, indices)`` listing every pair at both ends (for a half list, both halves merged;
@@ -845,6 +1036,8 @@ class TransposedList:
         self.indices = None
         self.plain = None
         self.n_builds = 0
+        _init_tight(self)
+        self.tight = forward.tight
         self._seen = -1
 
     def stale(self, x_dst, x_src, length, periodic) -> bool:
@@ -859,13 +1052,16 @@ class TransposedList:
         fw = self.forward
         if fw.offsets is None:
             fw.update(x_src, x_dst, lo, length, periodic, force=True)
-        # the forward list's sources are this list's destinations
-        self.offsets, self.indices = _transpose_csr(fw.offsets, fw.indices, np.asarray(x_dst).shape[0])
+        # the forward list's sources are this list's destinations; its build, not its tightened entries
+        self.offsets, self.indices = _transpose_csr(fw.verlet_offsets, fw.verlet_indices, np.asarray(x_dst).shape[0])
         # the forward build's positions: what the forward list's skin check measures moves from
         self.plain = plain_rows(self.offsets, self.indices, fw._x_src0, fw._x_dst0, fw._length0, fw._periodic0,
                                 _PLAIN_SLACK * self.margin)
         self._seen = fw.n_builds
         self.n_builds += 1
+        self.verlet_offsets, self.verlet_indices, self.verlet_plain = self.offsets, self.indices, self.plain
+        self.tighten(x_dst, x_src, length, periodic)
         return True
 
     mean_neighbours = NeighbourList.mean_neighbours
+    tighten = NeighbourList.tighten

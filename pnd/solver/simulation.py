@@ -62,12 +62,19 @@ class Simulation:
         machine now (another busy process parks a thread and makes every parallel
         region wait: :mod:`pnd.solver.governor`); an integer fixes the count
         (capped by numba's thread count).  Results are the same either way.
+    tighten : bool or None
+        Whether the pair loops walk, every tick, only the neighbour-list entries within the cutoff
+        (:data:`pnd.solver.neighbours.TIGHTEN`, the default for ``None``) instead of every entry
+        within cutoff + skin.  It pays where the fluid moves: the paper tube's contracting ticks ran
+        1.34x faster, its ticks at rest 1.12-1.18x (the flagship turns it on); in the SPH box at rest
+        the extra pass costs more than it saves (2.2 against 2.8 ms per tick), so it is off by default.
+        One thread gives the same numbers either way.
     """
 
     def __init__(self, graph, dt: float, dT: float | None = None, clocks: dict[str, int] | None = None,
                  parallel: bool | None = None, skin: float = 0.2, guards=None, allow_unstable: bool = False,
                  adaptive: bool = False, adaptive_every: int = 20, max_substeps: int = 1000,
-                 threads: int | str = "auto") -> None:
+                 threads: int | str = "auto", tighten: bool | None = None) -> None:
         from pnd.solver.compile_notice import compile_notice, scene_label
 
         self.graph = graph
@@ -92,6 +99,9 @@ class Simulation:
             self.updaters, self.network_runner, self._threaded, self._nl_args = \
                 b.updaters, b.network_runner, b.threaded, b.nl_args
             self._runner = R.Runner(self, self._plan)
+            if tighten is not None:
+                for nl in self.nlists.values():
+                    nl.tight = bool(tighten)
             self.refresh()
         if self.guards is not None:
             self.guards.arm(self)
@@ -184,6 +194,10 @@ class Simulation:
 
         Computed only when asked (an extra pass per edge set).
         """
+        from pnd.solver.planner import _refresh_if_stale
+
+        for args in self._nl_args:  # the lists' entries within the cutoff at the positions now (edited by hand, say)
+            _refresh_if_stale(*args)
         return E.energies(self.graph, self.edges)
 
     @property

@@ -51,13 +51,13 @@ def main(n=25, reps=20, viscosity="monaghan"):
             t_tick = best(sim.step, reps)
             nl = next(iter(sim.nlists.values()))
             x = g["fluid"]["x"]
-            d = x[np.repeat(np.arange(len(x)), np.diff(nl.offsets))] - x[nl.indices]
+            d = x[np.repeat(np.arange(len(x)), np.diff(nl.verlet_offsets))] - x[nl.verlet_indices]
             d = min_image_np(d, g.box.length, ties="up")
             inside = float(np.sum((d ** 2).sum(1) < 9e-3 ** 2)) / len(x)
             out[(parallel, fused)] = (t_force, t_eos, t_tick)
             print(f"n={len(x)} parallel={parallel!s:5} fused={fused!s:5} force pass {t_force * 1e3:7.2f} ms  "
                   f"eos {t_eos * 1e3:6.3f} ms  whole tick {t_tick * 1e3:7.2f} ms  neighbours within h {inside:.1f} "
-                  f"(list with skin {nl.indices.size / len(x):.1f})")
+                  f"(list with skin {nl.verlet_indices.size / len(x):.1f})")
     return out
 
 

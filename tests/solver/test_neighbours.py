@@ -213,9 +213,13 @@ def test_neighbour_list_skin(same):
     assert nl.update(x, y, lo, length, per) is True
     assert nl.n_builds == 1
     o_full, i_full = brute_csr(x, y, length, per, rcut + nl.margin, same)
-    np.testing.assert_array_equal(nl.offsets, o_full)
-    np.testing.assert_array_equal(nl.indices, i_full)
+    np.testing.assert_array_equal(nl.verlet_offsets, o_full)
+    np.testing.assert_array_equal(nl.verlet_indices, i_full)
     assert nl.mean_neighbours() == pytest.approx(i_full.size / x.shape[0])
+    # what the pair loops walk: the build's entries within rcut (neighbours.TIGHTEN), in the build's order
+    o_in, i_in = brute_csr(x, y, length, per, rcut, same)
+    np.testing.assert_array_equal(nl.offsets, o_in)
+    np.testing.assert_array_equal(nl.indices, i_in)
 
     # every particle moves by < skin/2 (random directions, some across the periodic seam)
     def move(z, step):
@@ -230,7 +234,14 @@ def test_neighbour_list_skin(same):
     assert nl.n_builds == 1
     true_pairs = pairs(*brute_csr(x2, y2, length, per, rcut, same))
     assert len(true_pairs) > 0
-    assert true_pairs <= pairs(nl.offsets, nl.indices)
+    assert true_pairs <= pairs(nl.verlet_offsets, nl.verlet_indices)
+    # tightened at the moved positions (as the scheduler does every tick): exactly the pairs within rcut
+    # now, some of which were beyond it at the build (and the other way round)
+    assert true_pairs != pairs(*brute_csr(x, y, length, per, rcut, same))
+    nl.tighten(x2, y2, length, per)
+    o_in, i_in = brute_csr(x2, y2, length, per, rcut, same)
+    np.testing.assert_array_equal(nl.offsets, o_in)
+    np.testing.assert_array_equal(nl.indices, i_in)
 
     # one particle of either set moving more than skin/2 triggers a rebuild
     x3 = x2.copy()
@@ -240,8 +251,8 @@ def test_neighbour_list_skin(same):
     assert nl.update(x3, y3, lo, length, per) is True
     assert nl.n_builds == 2
     o, i = brute_csr(x3, y3, length, per, rcut + skin, same)
-    np.testing.assert_array_equal(nl.offsets, o)
-    np.testing.assert_array_equal(nl.indices, i)
+    np.testing.assert_array_equal(nl.verlet_offsets, o)
+    np.testing.assert_array_equal(nl.verlet_indices, i)
     y_last = y3
     if not same:
         y4 = y3.copy()
@@ -259,8 +270,14 @@ def test_neighbour_list_skin(same):
     assert nl.needs_rebuild(x5, y5, length, per)
     assert nl.update(x5, y5, lo, length, per) is True
     o, i = brute_csr(x5, y5, length, per, rcut + skin, same)
-    np.testing.assert_array_equal(nl.offsets, o)
-    np.testing.assert_array_equal(nl.indices, i)
+    np.testing.assert_array_equal(nl.verlet_offsets, o)
+    np.testing.assert_array_equal(nl.verlet_indices, i)
+    # rows whose stored differences are not minimum images (those particles were moved a box length)
+    # tighten through the minimum image
+    assert not nl.plain.all()
+    o_in, i_in = brute_csr(x5, y5, length, per, rcut, same)
+    np.testing.assert_array_equal(nl.offsets, o_in)
+    np.testing.assert_array_equal(nl.indices, i_in)
 
 
 def test_neighbour_list_parallel_matches_serial():
@@ -274,6 +291,24 @@ def test_neighbour_list_parallel_matches_serial():
     np.testing.assert_array_equal(a.offsets, b.offsets)
     np.testing.assert_array_equal(a.indices, b.indices)
     assert a.mean_neighbours() == b.mean_neighbours() > 0
+    # the tightened entries after a move below the skin (the threaded tightening when numba has two
+    # threads, the serial one on one), with some particles unwrapped by a box length, so that their rows
+    # need the minimum image: the same in both, and brute force's
+    xw = x.copy()
+    xw[:100, 0] += 1.0
+    a.update(xw, xw, lo, length, per, force=True)
+    b.update(xw, xw, lo, length, per, force=True)
+    assert 0 < (a.plain == 0).sum() < 1000
+    step = rng.normal(size=x.shape)
+    x2 = xw + 0.0045 * step / np.linalg.norm(step, axis=1, keepdims=True)  # 0.45 of the 0.01 m skin
+    assert not a.stale(x2, x2, length, per)
+    a.tighten(x2, x2, length, per)
+    b.tighten(x2, x2, length, per)
+    o, i = brute_csr(x2, x2, length, per, 0.05, True)
+    assert o.tolist() != brute_csr(xw, xw, length, per, 0.05, True)[0].tolist()
+    for nl in (a, b):
+        np.testing.assert_array_equal(nl.offsets, o)
+        np.testing.assert_array_equal(nl.indices, i)
 
 
 def test_half_list_needs_one_set():

@@ -35,13 +35,13 @@ def test_plain_rows_match_their_definition(same):
     nl = NeighbourList(0.1, 0.3, same=same, half=same)
     nl.update(x, y, lo, L, per)
     margin = neighbours._PLAIN_SLACK * nl.margin
-    want = _definition(nl.offsets, nl.indices, x, y, L, per, margin)
+    want = _definition(nl.verlet_offsets, nl.verlet_indices, x, y, L, per, margin)
     np.testing.assert_array_equal(nl.plain, want)
     assert 0 < want.mean() < 1  # both kinds of row are there
     if not same:
         tr = TransposedList(nl)
         tr.update(y, x, lo, L, per)
-        np.testing.assert_array_equal(tr.plain, _definition(tr.offsets, tr.indices, y, x, L, per, margin))
+        np.testing.assert_array_equal(tr.plain, _definition(tr.verlet_offsets, tr.verlet_indices, y, x, L, per, margin))
     # no periodic axis: every row is plain
     nl2 = NeighbourList(0.1, 0.3, same=same)
     nl2.update(x, y, lo, L, np.zeros(3, np.uint8))

@@ -24,10 +24,13 @@ def test_transpose_holds_the_reverse_pairs(periodic):
     assert tr.stale(xb, xa, L, per)
     tr.update(xb, xa, lo, L, per)           # destinations b, sources a
     assert not tr.stale(xb, xa, L, per)
-    got = _pairs(tr.offsets, tr.indices)
-    assert got == {(j, i) for i, j in _pairs(fw.offsets, fw.indices)}
+    got = _pairs(tr.verlet_offsets, tr.verlet_indices)  # the builds (radius 0.15 + skin)
+    assert got == {(j, i) for i, j in _pairs(fw.verlet_offsets, fw.verlet_indices)}
     ref_off, ref_ind = build_csr(xb, xa, lo, L, per, 0.18, same=False)
     assert got == _pairs(ref_off, ref_ind)  # brute: the reverse search at the same radius
+    # what the loops walk: within the cutoff, both directions the same pairs, and the reverse search's
+    ref_off, ref_ind = build_csr(xb, xa, lo, L, per, 0.15, same=False)
+    assert _pairs(tr.offsets, tr.indices) == _pairs(ref_off, ref_ind) == {(j, i) for i, j in _pairs(fw.offsets, fw.indices)}
     for i in range(xb.shape[0]):            # rows sorted, as the cell search gives them
         row = tr.indices[tr.offsets[i]:tr.offsets[i + 1]]
         assert np.all(np.diff(row) > 0)
