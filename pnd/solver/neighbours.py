@@ -852,7 +852,8 @@ class NeighbourList:
     every kind that uses the list writes both ends of a pair.
 
     ``parallel``: the build and the skin check run threaded while numba has more than one thread
-    (the results are the same either way).
+    (the results are the same either way).  ``tight``: :meth:`tighten` keeps the entries within ``rcut``
+    (``None``: :data:`TIGHTEN`; ``Simulation(tighten=...)`` sets it on every list of a scene).
 
     ``skin`` is a fraction of ``rcut`` (dimensionless), as ``Simulation(skin=...)``'s: the list is
     built with radius ``rcut + margin``, ``margin = skin * rcut`` (m).
@@ -862,7 +863,7 @@ class NeighbourList:
     the first build), ``verlet_offsets``, ``verlet_indices``, ``plain``, ``tight`` and ``n_builds``.
     """
 
-    def __init__(self, rcut, skin, same, parallel=False, half=False):
+    def __init__(self, rcut, skin, same, parallel=False, half=False, tight=None):
         rcut = float(rcut)
         skin = float(skin)
         if not rcut > 0.0:
@@ -882,6 +883,8 @@ class NeighbourList:
         self.plain = None
         self.n_builds = 0
         _init_tight(self)
+        if tight is not None:
+            self.tight = bool(tight)
         self._cap = None
         self._x_dst0 = None
         self._x_src0 = None

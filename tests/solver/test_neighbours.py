@@ -208,7 +208,7 @@ def test_neighbour_list_skin(same):
     rcut, skin = 0.1, 0.04
     x = rng.random((800, 3)) * length
     y = x if same else rng.random((500, 3)) * length
-    nl = NeighbourList(rcut, skin / rcut, same=same)
+    nl = NeighbourList(rcut, skin / rcut, same=same, tight=True)
     assert nl.needs_rebuild(x, y, length, per)
     assert nl.update(x, y, lo, length, per) is True
     assert nl.n_builds == 1
@@ -284,8 +284,8 @@ def test_neighbour_list_parallel_matches_serial():
     rng = np.random.default_rng(5)
     lo, length, per = np.zeros(2), np.ones(2), np.array([1, 1], np.uint8)
     x = rng.random((1000, 2))
-    a = NeighbourList(0.05, 0.2, same=True, parallel=False)
-    b = NeighbourList(0.05, 0.2, same=True, parallel=True)
+    a = NeighbourList(0.05, 0.2, same=True, parallel=False, tight=True)
+    b = NeighbourList(0.05, 0.2, same=True, parallel=True, tight=True)
     a.update(x, x, lo, length, per)
     b.update(x, x, lo, length, per)
     np.testing.assert_array_equal(a.offsets, b.offsets)

@@ -18,7 +18,7 @@ def test_transpose_holds_the_reverse_pairs(periodic):
     rng = np.random.default_rng(0)
     xa, xb = rng.uniform(0, 1, (70, 2)), rng.uniform(0, 1, (40, 2))
     lo, L, per = np.zeros(2), np.ones(2), np.array(periodic, dtype=np.uint8)
-    fw = NeighbourList(0.15, 0.2, same=False)
+    fw = NeighbourList(0.15, 0.2, same=False, tight=True)
     fw.update(xa, xb, lo, L, per)           # destinations a, sources b
     tr = TransposedList(fw)
     assert tr.stale(xb, xa, L, per)
