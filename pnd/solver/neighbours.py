@@ -688,10 +688,11 @@ def _tighten_kernels(dim: int, parallel_img: bool = False):
     # each axis written out, r^2 in one expression, and the rows that need the minimum image (a few in a
     # hundred) in a pass of their own: on the paper tube's fluid list (325k entries) a tuple from the loops'
     # separation indexed in a loop took 1.46 ms, r^2 summed axis by axis 1.11, both row kinds in one loop
-    # 1.02 (LLVM then compiles the plain loop worse), this 0.81.  The image is folded without a branch
-    # (``Lp`` is the length on a periodic axis, 0 on the others; for a pair within the cutoff the same
-    # arithmetic as :func:`pnd.periodic.min_image`): the branch of ``min_image`` goes either way in a row
-    # across a periodic face, and cost the SPH box's 19 % of such rows 7 ns an entry
+    # 1.02 (LLVM then compiles the plain loop worse), this 0.81; one loop per dimension keeps r^2 one
+    # expression.  The image is folded without a branch (``Lp`` is the length on a periodic axis, 0 on the
+    # others; for a pair within the cutoff the same arithmetic as :func:`pnd.periodic.min_image`): no
+    # faster than ``min_image`` in the SPH box (its 2,905 such rows, 38k entries: 0.30 against 0.27 ms,
+    # 7-8 ns an entry either way, against 2.3 in the plain rows; why, not found)
     def make_run(img):
         if dim == 3:
             @njit(inline="always", cache=False)
