@@ -15,9 +15,9 @@ With ``--side-by-side N`` it starts N such processes at once; the table gives, p
 over the processes of the milliseconds per tick of every action, and the ratio of the contracting
 ticks to the resting ones.  Its questions: does a second worker slow the first (memory bandwidth,
 a shared cache), and how much dearer is an episode's tick than the rest-state tick that
-``examples/peristalsis.py info`` and ``benchmarks/bench_coupling.py`` time.  ``--no-tighten`` lets the pair
-loops walk every entry of the lists' builds instead of those within the cutoff
-(``Simulation(tighten=False)``: the lever's before).  ``--skin`` sets the
+``examples/peristalsis.py info`` and ``benchmarks/bench_coupling.py`` time.  The pair loops walk the list
+entries within the cutoff (``Simulation(tighten=True)``); ``--no-tighten`` lets them walk every entry of the
+lists' builds (the lever's before, and what the presets do by default).  ``--skin`` sets the
 neighbour-list skin (fraction of each cutoff, :class:`pnd.Simulation`'s ``skin``, default 0.2).
 Writes ``benchmarks/out/episode_ticks[_<label>].json``.  One core per process: run it on an
 otherwise idle machine (the header prints the load average), and compare ratios within one run.
@@ -46,8 +46,7 @@ def child(preset: str, actions: int, seed: int, sets: dict, skin: float | None, 
     def with_options(self, *a, **k):
         if skin is not None:  # the presets build their Simulation with the default skin
             k.setdefault("skin", skin)
-        if not tighten:  # the presets ask for tightened lists
-            k["tighten"] = False
+        k["tighten"] = tighten  # the lever on (default here) or off, whatever the preset says
         init(self, *a, **k)
     S.Simulation.__init__ = with_options
     from pnd.scenes.peristalsis import build

@@ -66,8 +66,9 @@ class Simulation:
         Whether the pair loops walk, every tick, only the neighbour-list entries within the cutoff
         (:data:`pnd.solver.neighbours.TIGHTEN`, the default for ``None``) instead of every entry
         within cutoff + skin.  It pays where the fluid moves: the paper tube's contracting ticks ran
-        1.34x faster, its ticks at rest 1.12-1.18x (the flagship turns it on); in the SPH box at rest
-        the extra pass costs more than it saves (2.2 against 2.8 ms per tick), so it is off by default.
+        1.34x faster, its ticks at rest 1.12-1.18x; in the SPH box at rest the extra pass costs more
+        than it saves (2.2 against 2.8 ms per tick), so it is off by default (and in the flagship, whose
+        committed training it does not reprint bit for bit: ``docs/performance.md``, "Tightened lists").
         One thread gives the same numbers either way.
     """
 

@@ -41,13 +41,16 @@ def _dense(act, **kw):
 
 
 #: fluid particles from which the tube's pair loops walk only the list entries within the cutoff
-#: (``Simulation(tighten=True)``; the same numbers on one thread).  Measured with
+#: (``Simulation(tighten=True)``), or ``None``: never (the default).  Measured with
 #: ``benchmarks/bench_episode_ticks.py`` (``--no-tighten`` for the before), 2026-12-21, one process each,
 #: both at once: the paper tube (12,078 fluid) 15.5 / 16.7 ms per contracting tick against 20.7 / 22.5
 #: without, 8.6 / 8.8 at rest against 9.6 / 10.4; the laptop tube (1,032) 0.72 against 0.68 and 0.51
-#: against 0.41 ms, tiny (160) 0.30 against 0.29 and 0.24 against 0.14 ms: on small lists the extra pass
-#: and its call cost more than the loops save.
-TIGHTEN_FROM = 5_000
+#: against 0.41 ms, tiny (160) 0.30 against 0.29 and 0.24 against 0.14 ms.  The first two episodes of
+#: ``train --preset paper`` took 347 s with it (5,000) against 486 s without, but their numbers differ
+#: from the committed ``results/paper`` run's (episode 0's D 0.009552 against 0.009600; without it, the
+#: same to every digit): the training workers run a pass whose order of additions follows the list.
+#: Off until that pass is found, so that the documented commands reprint the committed results.
+TIGHTEN_FROM: int | None = None
 
 
 class Scene:
@@ -147,7 +150,7 @@ class Scene:
 
         n_fluid = 0 if self.fluid is None else self.fluid.n
         self.sim = pnd.Simulation(g, p.dt, dT=p.dT, guards=Guards(density_tolerance=p.density_tolerance),
-                                  tighten=n_fluid >= TIGHTEN_FROM)
+                                  tighten=TIGHTEN_FROM is not None and n_fluid >= TIGHTEN_FROM)
         self.network = self.sim.network
         self.fluid_volume = 0.0 if self.fluid is None else float(np.sum(self.fluid["m"]) / p.rho0)
         self.section_volume = geometry.nominal_section_volume(p)
