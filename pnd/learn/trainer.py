@@ -393,7 +393,15 @@ class DQNTrainer:
                 self._good = self._keep()
                 self._loop()
                 return self._finish()
-        except KeyboardInterrupt as exc:
+        except (KeyboardInterrupt, SystemError) as exc:
+            # a signal that lands while numba unpickles a kernel from disk comes out as a SystemError
+            # caused by the handler's KeyboardInterrupt (seen once in CI): the same interruption
+            cause = exc
+            while cause is not None and not isinstance(cause, KeyboardInterrupt):
+                cause = cause.__cause__ or cause.__context__
+            if cause is None:
+                raise
+            exc = cause
             signum = getattr(exc, "signum", signal.SIGINT)
             name = signal.Signals(signum).name
             if self._good is None:
