@@ -35,6 +35,15 @@ class Direction:
             return self.nlist.offsets, self.nlist.indices, self.nlist.plain
         return self.offsets, self.indices, self.plain
 
+    def build_offsets(self):
+        """The row offsets of the list's build (every entry within cutoff + skin, before any tightening):
+        what the threaded Newton loop splits its blocks by, so that tightening leaves the split, and with
+        it the order of every addition, as it was."""
+        if self.nlist is not None:
+            v = self.nlist.verlet_offsets
+            return self.nlist.offsets if v is None else v
+        return self.offsets
+
     @property
     def plain(self):
         """Bonds: every row plain (no minimum image) where no axis is periodic, none otherwise: stored
@@ -191,7 +200,7 @@ class CompiledEdge:
 
         def call():
             off, ind, plain = dr.csr()  # read per call: a neighbour rebuild replaces the arrays
-            loop(xs, xs, L, per, off, ind, plain, rc2, src, dst, ef, p, acc, bufs)
+            loop(xs, xs, L, per, off, ind, plain, rc2, src, dst, ef, p, acc, bufs, dr.build_offsets())
 
         return call
 

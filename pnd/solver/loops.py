@@ -344,11 +344,15 @@ def block_starts(offsets, T):
 @functools.cache
 def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc: int, half_list: bool = False,
                          periodic: bool = True):
-    """The threaded :func:`newton_loop`: ``loop(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc, bufs)``.
+    """The threaded :func:`newton_loop`:
+    ``loop(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc, bufs, split)``.
 
-    Thread ``t`` takes block ``t`` of the destinations (blocks of about equally many list entries,
-    :func:`block_starts`; a half list's first rows are the longest, as they hold the pairs across
-    the periodic faces) and adds both ends of its pairs into its own memory: thread 0 into ``acc``
+    Thread ``t`` takes block ``t`` of the destinations (blocks of about equally many entries of the
+    row offsets ``split``, :func:`block_starts`; a half list's first rows are the longest, as they hold
+    the pairs across the periodic faces).  ``split`` is the list's build (``Direction.build_offsets``),
+    not its tightened entries: blocks that followed the tightened counts moved every tick, and with them
+    the order in which a node's sum took its two threads' parts, so a tightened run at two threads drifted
+    from the untightened one in the last bits (2026-12-22, the paper tube within 25 ticks) and adds both ends of its pairs into its own memory: thread 0 into ``acc``
     itself, thread ``t > 0`` into copy ``t - 1`` of ``bufs`` (one zeroed copy of every accumulator
     per further thread, shape ``(T - 1,) + acc.shape``), so no two threads write the same memory.
     The loop then adds the copies into ``acc`` and zeroes them (:func:`_reducer`); as every
@@ -383,8 +387,8 @@ def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc:
                 row(i, xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc_t)
 
     @njit(nogil=True)
-    def loop(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc, bufs):
-        starts = block_starts(offsets, bufs[0].shape[0] + 1)
+    def loop(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc, bufs, split):
+        starts = block_starts(split, bufs[0].shape[0] + 1)
         blocks(xd, xs, L, per, offsets, indices, plain, rc2, src, dst, ef, p, acc, bufs, starts)
         red(acc, bufs, starts)
 

@@ -663,11 +663,10 @@ lattice which entries pass is a coin toss, so the branch mispredicts on a large 
 0.2 puts 42 % of a 3D list beyond the cutoff).  On the paper tube after 2 s of contraction the summation
 density pass took 3.4-3.9 ms per tick over the list with skin against 1.4 ms over a list without it, the
 same pairs.  A tightening pass writes every entry and keeps it on a hit (no branch, as the build), once per
-tick for all the list's users.  The loops then visit the same pairs in the same order: one thread gives the
-same numbers bit for bit; threaded Newton passes split their blocks by list entries, so two threads
-may add in another order.  Off by default: where the particles sit still (the SPH box on its jittered
-lattice) the loops lose little to the entries beyond the cutoff (2.5 ns each) and the extra pass costs
-more (2.2 against 2.8 ms per tick of the 15k box, one thread), where the paper tube's contracting ticks
+tick for all the list's users.  The loops then visit the same pairs in the same order, so they give the
+same numbers bit for bit, also threaded (the Newton passes split their blocks by the list's build).  Off by
+default: where the particles sit still (the SPH box on its jittered lattice) the loops lose little to the
+entries beyond the cutoff (2.5 ns each) and the extra pass costs more (2.2 against 2.8 ms per tick of the 15k box, one thread), where the paper tube's contracting ticks
 run 1.34x faster with it (``benchmarks/bench_episode_ticks.py``, at rest 1.12-1.18x)."""
 
 #: relative widening of the squared cutoff of :meth:`NeighbourList.tighten`: a pair a loop accepts

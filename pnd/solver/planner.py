@@ -198,5 +198,5 @@ def compile_plan(graph, dt: float, asked: dict, parallel, skin: float) -> Build:
 def _refresh_if_stale(nl, xd, xs, lo, L, per):
     if nl.stale(xd, xs, L, per):
         nl.update(xd, xs, lo, L, per, force=True)  # tightens too
-    else:
+    elif nl.tight:  # an attribute read, not a call, on the untightened lists of every tick
         nl.tighten(xd, xs, L, per)

@@ -67,9 +67,9 @@ class Simulation:
         (:data:`pnd.solver.neighbours.TIGHTEN`, the default for ``None``) instead of every entry
         within cutoff + skin.  It pays where the fluid moves: the paper tube's contracting ticks ran
         1.34x faster, its ticks at rest 1.12-1.18x; in the SPH box at rest the extra pass costs more
-        than it saves (2.2 against 2.8 ms per tick), so it is off by default (and in the flagship, whose
-        committed training it does not reprint bit for bit: ``docs/performance.md``, "Tightened lists").
-        One thread gives the same numbers either way.
+        than it saves (2.2 against 2.8 ms per tick), so it is off by default; the flagship turns it on
+        for its paper tube (``docs/performance.md``, "Tightened lists").  The same numbers either way,
+        bit for bit, at any thread count.
     """
 
     def __init__(self, graph, dt: float, dT: float | None = None, clocks: dict[str, int] | None = None,

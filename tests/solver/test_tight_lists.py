@@ -2,8 +2,8 @@
 
 Every tick the scheduler's neighbour step points each list at the entries of its build that lie within
 the cutoff at the positions now; the loops visit the same pairs in the same order as over the whole
-build, so one thread gives the same numbers bit for bit, and threads the same up to the order of
-additions.  The answer is the run with tightening off.
+build, so they give the same numbers bit for bit, on one thread and on two (the threaded Newton loop
+splits its blocks by the build, not by the tightened entries).  The answer is the run with tightening off.
 """
 import numba
 import numpy as np
@@ -65,15 +65,25 @@ def test_tightened_lists_give_the_same_numbers_bit_for_bit_on_one_thread(monkeyp
     assert all(nl.indices.size == nl.verlet_indices.size for nl in loose.nlists.values())
 
 
-def test_threaded_tightening_is_the_same_physics(monkeypatch, threads):
+def test_threaded_tightening_gives_the_same_numbers_bit_for_bit(monkeypatch, threads):
+    """Two threads: blocks split by the tightened entries moved every tick and changed the order in
+    which a node's sum took its two threads' parts (the paper tube drifted in the last bits within 25
+    ticks); split by the build, both runs add the same numbers in the same order."""
+    from pnd.solver.loops import block_starts
+
     numba.set_num_threads(2)
     loose, tight = _scene(True, False, monkeypatch), _scene(True, True, monkeypatch)
     loose.threads = tight.threads = 2
-    loose.run(60)
-    tight.run(60)
+    moved = 0
+    for _ in range(15):
+        loose.run(10)
+        tight.run(10)
+        fluid = next(nl for nl in tight.nlists.values() if isinstance(nl, N.NeighbourList) and nl.same)
+        moved += not np.array_equal(block_starts(fluid.offsets, 2), block_starts(fluid.verlet_offsets, 2))
+    assert moved  # a split by the tightened entries would have differed from the build's
     a, b = _state(loose), _state(tight)
     for k in a:
-        np.testing.assert_allclose(a[k], b[k], rtol=1e-9, atol=1e-13, err_msg=str(k))
+        np.testing.assert_array_equal(a[k], b[k], err_msg=str(k))
 
 
 def test_energy_after_a_move_by_hand_counts_the_pairs_within_the_cutoff_now(monkeypatch):

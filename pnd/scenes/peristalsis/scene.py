@@ -41,16 +41,15 @@ def _dense(act, **kw):
 
 
 #: fluid particles from which the tube's pair loops walk only the list entries within the cutoff
-#: (``Simulation(tighten=True)``), or ``None``: never (the default).  Measured with
-#: ``benchmarks/bench_episode_ticks.py`` (``--no-tighten`` for the before), 2026-12-21, one process each,
-#: both at once: the paper tube (12,078 fluid) 15.5 / 16.7 ms per contracting tick against 20.7 / 22.5
-#: without, 8.6 / 8.8 at rest against 9.6 / 10.4; the laptop tube (1,032) 0.72 against 0.68 and 0.51
-#: against 0.41 ms, tiny (160) 0.30 against 0.29 and 0.24 against 0.14 ms.  The first two episodes of
-#: ``train --preset paper`` took 347 s with it (5,000) against 486 s without, but their numbers differ
-#: from the committed ``results/paper`` run's (episode 0's D 0.009552 against 0.009600; without it, the
-#: same to every digit): the training workers run a pass whose order of additions follows the list.
-#: Off until that pass is found, so that the documented commands reprint the committed results.
-TIGHTEN_FROM: int | None = None
+#: (``Simulation(tighten=True)``), or ``None``: never.  5,000 puts the paper tube (12,078 fluid) above it
+#: and the laptop (1,032) and tiny (160) tubes below.  Measured with ``benchmarks/bench_episode_ticks.py``
+#: (``--no-tighten`` for the before), 2026-12-21, one process each, both at once: the paper tube 15.5 / 16.7 ms
+#: per contracting tick against 20.7 / 22.5 without, 8.6 / 8.8 at rest against 9.6 / 10.4; the laptop tube
+#: 0.72 against 0.68 and 0.51 against 0.41 ms, tiny 0.30 against 0.29 and 0.24 against 0.14 ms (slower: short
+#: lists, where the pass costs more than it saves).  The first two episodes of ``train --preset paper`` took
+#: 347 s with it against 486 s without, and since the threaded Newton loop splits its blocks by the list's
+#: build (2026-12-22) they reprint the committed ``results/paper`` run to every digit (``results/tighten-check``).
+TIGHTEN_FROM: int | None = 5000
 
 
 class Scene:
