@@ -10,8 +10,15 @@ and then runs one short chunk at the other thread count (all of numba's threads,
 is clearly faster (by :attr:`ThreadGovernor.margin`) in :attr:`ThreadGovernor.confirm` probes in a
 row, it switches.  A probe that loses doubles the
 wait before the next one (from :attr:`ThreadGovernor.first_wait_s` to :attr:`ThreadGovernor.max_wait_s`),
-so a loaded machine costs at most one short probe every few seconds; on all threads, a chunk much
-slower than the recent ones (load just arrived) probes at once.
+and stretches it further, so that the time it lost is at most :attr:`ThreadGovernor.overhead` of the
+wait; so a loaded machine costs at most one short probe every few seconds.  On all threads, a chunk
+much slower than the recent ones (load just arrived) probes at once.
+
+The risks are not symmetric: one thread where two would pay costs at most the threads' speed-up
+(1.5-1.8x on two cores), two threads beside busy processes cost up to 10x (the paper tube beside two,
+2026-12-22).  So a run starts on one thread and probes all of them at once, and a probe's first tick
+runs alone: if it took :attr:`ThreadGovernor.abort` times the current count's tick, the probe has lost
+and stops there, instead of running its other ticks at the slow count.
 
 Switching changes the speed, never a bit of the result: while the governor runs, the one-thread
 chunks run the *threaded* loops on one thread (numba runs a parallel loop's iterations on the
@@ -56,6 +63,10 @@ class ThreadGovernor:
         A chunk this many times slower per tick than the current count's recent median probes at once.
     confirm : int
         Probes in a row that must win before the count changes.
+    abort : float
+        A probe whose first tick takes this many times the current count's tick stops there (lost).
+    overhead : float
+        After a lost probe the wait is at least the time it lost over this fraction.
     min_ticks, min_probe_ticks : int
         The fewest ticks in a timed chunk and in a probe, for scenes whose ticks last longer than a chunk.
     """
@@ -66,13 +77,15 @@ class ThreadGovernor:
     margin = 0.9
     jump = 1.5
     confirm = 2
+    abort = 3.0
+    overhead = 0.03
     min_ticks = 4
     min_probe_ticks = 3
 
     def __init__(self, n_max: int, clock: Callable[[], float] = time.perf_counter) -> None:
         self.clock = clock
         self.n_max = max(1, int(n_max))
-        self.current = self.n_max
+        self.current = 1  # the safe count first (see the module docstring); the first chunk probes the others
         self.recent: dict[int, deque] = {self.n_max: deque(maxlen=5), 1: deque(maxlen=5)}
         self.wait_s = self.first_wait_s
         self.next_probe = 0.0  # probe on the first chunk after the first measurement
@@ -104,8 +117,16 @@ class ThreadGovernor:
             m = 1 if est is None else min(n - done, max(least, int(budget / max(est, 1e-9))))
             set_threads(mode)
             t0 = self.clock()
-            k = ticks(m)
-            per = (self.clock() - t0) / max(k, 1)
+            if probing and m > 1:  # its first tick alone: a probe that has clearly lost stops there
+                k = ticks(1)
+                if k == 1 and not stopped() and self.clock() - t0 < self.abort * cur:
+                    k += ticks(m - 1)
+                else:
+                    m = k
+            else:
+                k = ticks(m)
+            spent = self.clock() - t0
+            per = spent / max(k, 1)
             done += k
             if k < m or stopped():
                 break
@@ -123,7 +144,8 @@ class ThreadGovernor:
                     # else: probe again at once
                 else:
                     self.wins = 0
-                    self.wait_s = min(2 * self.wait_s, self.max_wait_s)
+                    lost = max(0.0, spent - k * cur)
+                    self.wait_s = min(max(2 * self.wait_s, lost / self.overhead), self.max_wait_s)
                     self.next_probe = self.clock() + self.wait_s
             else:
                 # a slower chunk on all threads: load may have arrived, look at one thread now.  On one

@@ -58,6 +58,19 @@ def test_loaded_machine_runs_on_one_thread_within_the_target():
     assert m.now <= 1.1 * 12_000 * cost[1]  # the issue's bound is 1.25
 
 
+def test_two_threads_ten_times_slower_cost_a_short_run_one_slow_tick():
+    """Two busy processes beside the paper tube: two threads ran 10x slower than one (26 against 262 ms
+    per tick, ``benchmarks/latest.json`` of 2026-12-22).  A run starts on one thread and a probe stops
+    after its first tick once it has clearly lost, so a 2 s run pays one slow tick, and a long one
+    about the ``overhead`` fraction; starting on two threads, or probing three ticks, cost a 2 s run 1.8x (31 s: 1.14x)."""
+    cost = {2: 0.262, 1: 0.026}
+    m, g = _run(lambda n, t: cost[n], 80)  # 2 s on one thread
+    assert g.current == 1 and g.probes == 1
+    assert m.now <= 80 * cost[1] + cost[2] + 1e-9
+    m, g = _run(lambda n, t: cost[n], 1200)  # 31 s
+    assert m.now <= (1 + 2 * ThreadGovernor.overhead) * 1200 * cost[1]
+
+
 def test_lucky_chunks_do_not_make_it_flap():
     rng = np.random.default_rng(0)
 
