@@ -1,4 +1,4 @@
-"""The tables of ``docs/performance.md`` from a run's rows: ``python benchmarks/tables.py [FILE]``.
+"""The tables of ``docs/performance.md`` from a run's rows: ``python benchmarks/doc_tables.py [FILE]``.
 
 FILE is ``benchmarks/latest.json`` by default (what ``python benchmarks/run.py --lammps --load`` writes).
 Prints, as markdown, each table the run has rows for:
