@@ -349,15 +349,16 @@ def newton_loop_parallel(pair, pair_newton, dim: int, include_self: bool, n_acc:
 
     Thread ``t`` takes block ``t`` of the destinations (blocks of about equally many entries of the
     row offsets ``split``, :func:`block_starts`; a half list's first rows are the longest, as they hold
-    the pairs across the periodic faces).  ``split`` is the list's build (``Direction.build_offsets``),
-    not its tightened entries: blocks that followed the tightened counts moved every tick, and with them
-    the order in which a node's sum took its two threads' parts, so a tightened run at two threads drifted
-    from the untightened one in the last bits (2026-12-22, the paper tube within 25 ticks) and adds both ends of its pairs into its own memory: thread 0 into ``acc``
+    the pairs across the periodic faces) and adds both ends of its pairs into its own memory: thread 0 into ``acc``
     itself, thread ``t > 0`` into copy ``t - 1`` of ``bufs`` (one zeroed copy of every accumulator
     per further thread, shape ``(T - 1,) + acc.shape``), so no two threads write the same memory.
     The loop then adds the copies into ``acc`` and zeroes them (:func:`_reducer`); as every
     pair has ``j > i``, copy ``t`` holds nothing below its block's first row and is summed from
     there on.  Equal to the serial loop up to the order of additions.
+    ``split`` is the list's build (``Direction.build_offsets``), not its tightened entries: blocks that
+    followed the tightened counts moved every tick, and with them the order in which a node's sum took
+    its two threads' parts, so a tightened run at two threads drifted from the untightened one in the
+    last bits (2026-12-22, the paper tube within 25 ticks).
     (Until 2026-12-15 every thread had a copy, blocks held equally many rows and the copies were
     summed over all nodes by separate calls: 2 threads gave 1.68x one on the SPH box's pass.)
 

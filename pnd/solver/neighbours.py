@@ -666,8 +666,9 @@ same pairs.  A tightening pass writes every entry and keeps it on a hit (no bran
 tick for all the list's users.  The loops then visit the same pairs in the same order, so they give the
 same numbers bit for bit, also threaded (the Newton passes split their blocks by the list's build).  Off by
 default: where the particles sit still (the SPH box on its jittered lattice) the loops lose little to the
-entries beyond the cutoff (2.5 ns each) and the extra pass costs more (2.2 against 2.8 ms per tick of the 15k box, one thread), where the paper tube's contracting ticks
-run 1.34x faster with it (``benchmarks/bench_episode_ticks.py``, at rest 1.12-1.18x)."""
+entries beyond the cutoff (2.5 ns each) and the extra pass costs more (2.2 against 2.8 ms per tick of the
+15k box, one thread).  The flagship turns it on for its paper tube, whose contracting ticks run 1.34x faster
+with it (``benchmarks/bench_episode_ticks.py``, at rest 1.12-1.18x)."""
 
 #: relative widening of the squared cutoff of :meth:`NeighbourList.tighten`: a pair a loop accepts
 #: (``r^2 < rc^2``, its own rounding of ``r^2``) is never dropped; the loops still test their own cutoff
