@@ -1,8 +1,9 @@
 """Learning shown, not claimed: a fixed-seed DQN run on the tiny tube ends with a pumping greedy policy.
 
-About 150 episodes of 10 actions (5 s simulated each, ~0.5-1 s wall each on 2 cores).  The greedy
-policy's dimensionless reward must reach 0.8 x the hand-written travelling wave's (best hold) and
-stay clearly above random contractions, with no fluid leaking out.
+150 episodes of 10 actions (5 s simulated each; the whole test ran 5.4 min alone and 6.2 min beside a
+second test worker on the 2-core machine, 2026-12-22: the suite's longest, so tests/conftest.py starts it
+first).  The greedy policy's dimensionless reward must reach 0.8 x the hand-written travelling wave's (best
+hold) and stay clearly above random contractions, with no fluid leaking out.
 """
 import pytest
 
